@@ -20,6 +20,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(glog REQUIRED)
 find_package(gflags REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(liblzf CONFIG REQUIRED)  # LZF of PCD binary_compressed (Debian liblzf-dev)
 find_package(Ceres REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search filters segmentation sample_consensus)
 

@@ -16,5 +16,5 @@ target_include_directories(skygraph_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS
 target_compile_definitions(skygraph_perception PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(skygraph_perception
   PUBLIC skygraph_core Eigen3::Eigen
-  PRIVATE pcl_common pcl_kdtree pcl_search)
+  PRIVATE pcl_common pcl_kdtree pcl_search liblzf::liblzf)
 skygraph_target_options(skygraph_perception)

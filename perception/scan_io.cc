@@ -2,12 +2,15 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+
+#include <lzf.h>
 
 namespace skygraph::perception {
 namespace {
@@ -159,19 +162,39 @@ double FieldValue(const uint8_t* p, const PcdField& f) {
   }
 }
 
-void AddPoint(double x, double y, double z, double i, bool has_i, Scan* scan) {
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+// Indices of the optional fields in the header (-1: absent).
+struct OptionalFields {
+  int intensity = -1, ring = -1, time = -1;
+  explicit OptionalFields(const PcdHeader& h) : intensity(h.Index("intensity")), ring(h.Index("ring")), time(h.Index("time")) {}
+};
+
+// Appends one point. A point with a non-finite coordinate or time is dropped
+// and counted; false (an error for the caller) when its ring is not a beam number.
+bool AddPoint(double x, double y, double z, const OptionalFields& has, double intensity, double ring, double time,
+              Scan* scan) {
+  if (has.ring >= 0 && !(ring >= 0.0 && ring <= 65535.0 && ring == std::floor(ring))) return false;
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (has.time >= 0 && !std::isfinite(time))) {
     ++scan->nonfinite_dropped;
-    return;
+    return true;
   }
   scan->points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-  if (has_i) scan->intensity.push_back(static_cast<float>(i));
+  if (has.intensity >= 0) scan->intensity.push_back(static_cast<float>(intensity));
+  if (has.ring >= 0) scan->ring.push_back(static_cast<uint16_t>(ring));
+  if (has.time >= 0) scan->time_s.push_back(static_cast<float>(time));
+  return true;
+}
+
+std::string BadRing(double ring) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "ring %g is not a beam number (0-65535)", ring);
+  return buf;
 }
 
 Status ReadAsciiBody(const std::string& path, const PcdHeader& h, Scan* scan) {
   std::ifstream in(path, std::ios::binary);
   in.seekg(h.body_offset);
-  const int ix = h.Index("x"), iy = h.Index("y"), iz = h.Index("z"), ii = h.Index("intensity");
+  const int ix = h.Index("x"), iy = h.Index("y"), iz = h.Index("z");
+  const OptionalFields has(h);
   // Column of each field's first value.
   std::vector<int> column(h.fields.size());
   int columns = 0;
@@ -201,7 +224,11 @@ Status ReadAsciiBody(const std::string& path, const PcdHeader& h, Scan* scan) {
     if (c < columns) {
       return Status::Error(Where(path, line_no, "expected " + std::to_string(columns) + " numbers, found " + std::to_string(c)));
     }
-    AddPoint(v[column[ix]], v[column[iy]], v[column[iz]], ii >= 0 ? v[column[ii]] : 0.0, ii >= 0, scan);
+    const auto value = [&](int field) { return field >= 0 ? v[column[field]] : 0.0; };
+    if (!AddPoint(v[column[ix]], v[column[iy]], v[column[iz]], has, value(has.intensity), value(has.ring),
+                  value(has.time), scan)) {
+      return Status::Error(Where(path, line_no, BadRing(value(has.ring))));
+    }
     ++read;
   }
   if (read < h.points) {
@@ -211,36 +238,6 @@ Status ReadAsciiBody(const std::string& path, const PcdHeader& h, Scan* scan) {
   return Status::Ok();
 }
 
-// LZF decompression (the liblzf format PCL uses for binary_compressed):
-// a control byte < 32 starts a literal run of ctrl + 1 bytes; otherwise the
-// top 3 bits (7: plus the next byte) + 2 give the length of a back
-// reference whose distance is ((ctrl & 31) << 8) + next byte + 1.
-bool LzfDecompress(const uint8_t* in, size_t in_len, uint8_t* out, size_t out_len) {
-  size_t ip = 0, op = 0;
-  while (ip < in_len) {
-    const unsigned ctrl = in[ip++];
-    if (ctrl < 32) {
-      const size_t len = ctrl + 1;
-      if (ip + len > in_len || op + len > out_len) return false;
-      std::memcpy(out + op, in + ip, len);
-      ip += len;
-      op += len;
-      continue;
-    }
-    size_t len = ctrl >> 5;
-    if (len == 7) {
-      if (ip >= in_len) return false;
-      len += in[ip++];
-    }
-    if (ip >= in_len) return false;
-    const size_t back = ((ctrl & 0x1fu) << 8) + in[ip++] + 1;
-    len += 2;
-    if (back > op || op + len > out_len) return false;
-    for (size_t i = 0; i < len; ++i, ++op) out[op] = out[op - back];  // may overlap
-  }
-  return op == out_len;
-}
-
 // binary: point-major records of point_bytes; binary_compressed: two
 // uint32 sizes (compressed, uncompressed), then LZF data that decompresses
 // to the fields one after another (all x, then all y, ...).
@@ -248,7 +245,18 @@ Status ReadBinaryBody(const std::string& path, const PcdHeader& h, Scan* scan) {
   const size_t n = static_cast<size_t>(h.points);
   const size_t bytes = n * static_cast<size_t>(h.point_bytes);
   std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const size_t file_bytes = static_cast<size_t>(std::max<std::streamoff>(0, in.tellg()));
+  const size_t available = file_bytes > static_cast<size_t>(h.body_offset) ? file_bytes - h.body_offset : 0;
   in.seekg(h.body_offset);
+  // A header may lie about its point count: check against the file before allocating.
+  // LZF expands at most ~100-fold (a 3-byte back reference copies 264 bytes).
+  if (bytes / static_cast<size_t>(h.point_bytes) != n ||
+      (h.data == "binary" ? bytes > available : bytes > 128 * available + 64)) {
+    return Status::Error(path + ": truncated: header announces " + std::to_string(h.points) + " points of " +
+                         std::to_string(h.point_bytes) + " bytes, the file has " + std::to_string(available) +
+                         " bytes of data");
+  }
   std::vector<uint8_t> body(bytes);
   if (h.data == "binary") {
     in.read(reinterpret_cast<char*>(body.data()), static_cast<std::streamsize>(bytes));
@@ -269,6 +277,10 @@ Status ReadBinaryBody(const std::string& path, const PcdHeader& h, Scan* scan) {
                            " bytes, the header announces " + std::to_string(h.points) + " points of " +
                            std::to_string(h.point_bytes) + " bytes");
     }
+    if (sizes[0] > available) {
+      return Status::Error(path + ": truncated: binary_compressed body announces " + std::to_string(sizes[0]) +
+                           " compressed bytes, the file has " + std::to_string(available));
+    }
     std::vector<uint8_t> packed(sizes[0]);
     in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size()));
     if (static_cast<size_t>(in.gcount()) != packed.size()) {
@@ -276,7 +288,12 @@ Status ReadBinaryBody(const std::string& path, const PcdHeader& h, Scan* scan) {
                            " compressed bytes, the file has " + std::to_string(in.gcount()));
     }
     std::vector<uint8_t> by_field(bytes);
-    if (!LzfDecompress(packed.data(), packed.size(), by_field.data(), by_field.size())) {
+    // liblzf (Debian liblzf-dev), the codec PCL itself uses for binary_compressed.
+    const unsigned int decoded =
+        bytes == 0 ? 0
+                   : lzf_decompress(packed.data(), static_cast<unsigned int>(packed.size()), by_field.data(),
+                                    static_cast<unsigned int>(by_field.size()));
+    if (decoded != bytes) {
       return Status::Error(path + ": corrupted binary_compressed body (LZF data does not decode to " +
                            std::to_string(bytes) + " bytes)");
     }
@@ -287,14 +304,19 @@ Status ReadBinaryBody(const std::string& path, const PcdHeader& h, Scan* scan) {
       src += n * fb;
     }
   }
-  const int ix = h.Index("x"), iy = h.Index("y"), iz = h.Index("z"), ii = h.Index("intensity");
-  const PcdField &x = h.fields[ix], &y = h.fields[iy], &z = h.fields[iz];
+  const PcdField &x = h.fields[h.Index("x")], &y = h.fields[h.Index("y")], &z = h.fields[h.Index("z")];
+  const OptionalFields has(h);
   scan->points.reserve(n);
-  if (ii >= 0) scan->intensity.reserve(n);
+  if (has.intensity >= 0) scan->intensity.reserve(n);
+  if (has.ring >= 0) scan->ring.reserve(n);
+  if (has.time >= 0) scan->time_s.reserve(n);
   for (size_t k = 0; k < n; ++k) {
     const uint8_t* p = body.data() + k * h.point_bytes;
-    AddPoint(FieldValue(p + x.offset, x), FieldValue(p + y.offset, y), FieldValue(p + z.offset, z),
-             ii >= 0 ? FieldValue(p + h.fields[ii].offset, h.fields[ii]) : 0.0, ii >= 0, scan);
+    const auto value = [&](int field) { return field >= 0 ? FieldValue(p + h.fields[field].offset, h.fields[field]) : 0.0; };
+    if (!AddPoint(FieldValue(p + x.offset, x), FieldValue(p + y.offset, y), FieldValue(p + z.offset, z), has,
+                  value(has.intensity), value(has.ring), value(has.time), scan)) {
+      return Status::Error(path + ": point " + std::to_string(k) + ": " + BadRing(value(has.ring)));
+    }
   }
   return Status::Ok();
 }
@@ -349,7 +371,9 @@ Result<Scan> ReadKittiBin(const std::string& path) {
   scan.path = path;
   scan.points.reserve(buf.size() / 4);
   scan.intensity.reserve(buf.size() / 4);
-  for (size_t k = 0; k + 3 < buf.size(); k += 4) AddPoint(buf[k], buf[k + 1], buf[k + 2], buf[k + 3], true, &scan);
+  OptionalFields has{PcdHeader{}};
+  has.intensity = 3;
+  for (size_t k = 0; k + 3 < buf.size(); k += 4) AddPoint(buf[k], buf[k + 1], buf[k + 2], has, buf[k + 3], 0.0, 0.0, &scan);
   const Status s = CheckNotEmpty(scan);
   if (!s.ok()) return s;
   return scan;
@@ -372,6 +396,50 @@ Status WritePcdAscii(const std::string& path, const Points& points, const std::v
     std::fprintf(f, "%.4f %.4f %.4f %.1f\n", points[k].x(), points[k].y(), points[k].z(),
                  k < intensity.size() ? intensity[k] : 0.0f);
   }
+  const bool bad = std::ferror(f) != 0;
+  return std::fclose(f) != 0 || bad ? Status::Error(path + ": write error") : Status::Ok();
+}
+
+Status WritePcdBinary(const std::string& path, const Scan& scan) {
+  const size_t n = scan.points.size();
+  const bool has_i = !scan.intensity.empty(), has_r = !scan.ring.empty(), has_t = !scan.time_s.empty();
+  if ((has_i && scan.intensity.size() != n) || (has_r && scan.ring.size() != n) || (has_t && scan.time_s.size() != n)) {
+    return Status::Error(path + ": cannot write: the per-point fields do not have one value per point");
+  }
+  std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
+  size_t record = 12;
+  const auto add = [&](const char* name, const char* size, const char* type, size_t bytes) {
+    fields += std::string(" ") + name;
+    sizes += std::string(" ") + size;
+    types += std::string(" ") + type;
+    counts += " 1";
+    record += bytes;
+  };
+  if (has_i) add("intensity", "4", "F", 4);
+  if (has_r) add("ring", "2", "U", 2);
+  if (has_t) add("time", "4", "F", 4);
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) return Status::Error(path + ": cannot write: " + std::strerror(errno));
+  std::fprintf(f,
+               "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS %s\nSIZE %s\nTYPE %s\nCOUNT %s\n"
+               "WIDTH %zu\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %zu\nDATA binary\n",
+               fields.c_str(), sizes.c_str(), types.c_str(), counts.c_str(), n, n);
+  std::vector<uint8_t> body(n * record);
+  for (size_t k = 0; k < n; ++k) {
+    uint8_t* p = body.data() + k * record;
+    std::memcpy(p, scan.points[k].data(), 12);
+    p += 12;
+    if (has_i) {
+      std::memcpy(p, &scan.intensity[k], 4);
+      p += 4;
+    }
+    if (has_r) {
+      std::memcpy(p, &scan.ring[k], 2);
+      p += 2;
+    }
+    if (has_t) std::memcpy(p, &scan.time_s[k], 4);
+  }
+  if (!body.empty()) std::fwrite(body.data(), 1, body.size(), f);
   const bool bad = std::ferror(f) != 0;
   return std::fclose(f) != 0 || bad ? Status::Error(path + ": write error") : Status::Ok();
 }

@@ -21,6 +21,12 @@ Result<Scan> ReadKittiBin(const std::string& path);
 // Writes an ascii PCD v0.7 (x y z intensity); for tests, tools and synthetic logs.
 Status WritePcdAscii(const std::string& path, const Points& points, const std::vector<float>& intensity = {});
 
+// Writes a PCD v0.7 `binary` scan: fields x y z (float32), then intensity
+// (float32), ring (uint16) and time (float32, seconds from the scan time) for
+// each of scan's per-point vectors that is not empty. Every non-empty vector
+// must have one value per point.
+Status WritePcdBinary(const std::string& path, const Scan& scan);
+
 // True when the path names a scan file this module reads (.pcd or .bin).
 bool IsScanFile(const std::string& path);
 

@@ -6,7 +6,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libceres-dev libeigen3-dev libpcl-dev
   libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev libbenchmark-dev
-  zlib1g-dev rtklib
+  zlib1g-dev liblzf-dev rtklib
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

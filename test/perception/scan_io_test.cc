@@ -6,9 +6,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -72,6 +75,113 @@ TEST(ScanIo, BinaryAndCompressedViaPcl) {
     EXPECT_FLOAT_EQ(scan.value().points[50].y(), -0.2f * 51);
     EXPECT_FLOAT_EQ(scan.value().intensity[50], 51.0f);
   }
+}
+
+TEST(ScanIo, RingAndTimeFieldsRoundTripAndPclReadsOurBinary) {
+  Scan scan;
+  for (int i = 0; i < 50; ++i) {
+    scan.points.emplace_back(0.5f * i, -0.25f * i, 0.01f * i);
+    scan.intensity.push_back(static_cast<float>(2 * i));
+    scan.ring.push_back(static_cast<uint16_t>(i % 32));
+    scan.time_s.push_back(-0.05f + 0.002f * i);
+  }
+  const std::string path = TempPath("ring_time.pcd");
+  ASSERT_TRUE(WritePcdBinary(path, scan).ok());
+  auto back = ReadScan(path);
+  ASSERT_TRUE(back.ok()) << back.message();
+  ASSERT_EQ(back->points.size(), 50u);
+  ASSERT_EQ(back->ring.size(), 50u);
+  ASSERT_EQ(back->time_s.size(), 50u);
+  EXPECT_FLOAT_EQ(back->points[37].y(), -0.25f * 37);
+  EXPECT_FLOAT_EQ(back->intensity[37], 74.0f);
+  EXPECT_EQ(back->ring[37], 37 % 32);
+  EXPECT_FLOAT_EQ(back->time_s[37], -0.05f + 0.002f * 37);
+  // PCL's own reader takes the file: the header and the record layout are standard.
+  pcl::PCLPointCloud2 blob;
+  pcl::PCDReader reader;
+  ASSERT_EQ(reader.read(path, blob), 0);
+  EXPECT_EQ(blob.width * blob.height, 50u);
+  ASSERT_EQ(blob.fields.size(), 6u);
+  EXPECT_EQ(blob.fields[4].name, "ring");
+  EXPECT_EQ(blob.fields[4].datatype, pcl::PCLPointField::UINT16);
+  EXPECT_EQ(blob.fields[5].name, "time");
+  EXPECT_EQ(blob.point_step, 22u);
+  // Without the optional vectors only x y z is written.
+  Scan plain;
+  plain.points = scan.points;
+  ASSERT_TRUE(WritePcdBinary(path, plain).ok());
+  back = ReadScan(path);
+  ASSERT_TRUE(back.ok()) << back.message();
+  EXPECT_TRUE(back->intensity.empty());
+  EXPECT_TRUE(back->ring.empty());
+  EXPECT_TRUE(back->time_s.empty());
+  // Mismatched sizes are refused.
+  plain.time_s = {0.0f};
+  EXPECT_FALSE(WritePcdBinary(path, plain).ok());
+}
+
+TEST(ScanIo, CompressedRingAndTimeFromPcl) {
+  pcl::PointCloud<pcl::PointXYZI> xyzi;
+  for (int i = 0; i < 64; ++i) {
+    pcl::PointXYZI p;
+    p.x = 1.0f + i;
+    p.y = 2.0f;
+    p.z = -1.0f;
+    p.intensity = 3.0f;
+    xyzi.push_back(p);
+  }
+  pcl::PCLPointCloud2 blob;
+  pcl::toPCLPointCloud2(xyzi, blob);
+  // Append ring (uint16) and time (float32) columns to the blob.
+  const uint32_t old_step = blob.point_step;
+  pcl::PCLPointField ring, time;
+  ring.name = "ring";
+  ring.offset = old_step;
+  ring.datatype = pcl::PCLPointField::UINT16;
+  ring.count = 1;
+  time.name = "time";
+  time.offset = old_step + 2;
+  time.datatype = pcl::PCLPointField::FLOAT32;
+  time.count = 1;
+  blob.fields.push_back(ring);
+  blob.fields.push_back(time);
+  std::vector<uint8_t> data(64 * (old_step + 6));
+  for (int i = 0; i < 64; ++i) {
+    std::memcpy(&data[i * (old_step + 6)], &blob.data[i * old_step], old_step);
+    const uint16_t r = static_cast<uint16_t>(31 - i % 32);
+    const float t = 0.001f * i;
+    std::memcpy(&data[i * (old_step + 6) + old_step], &r, 2);
+    std::memcpy(&data[i * (old_step + 6) + old_step + 2], &t, 4);
+  }
+  blob.point_step = old_step + 6;
+  blob.row_step = blob.point_step * blob.width;
+  blob.data = data;
+  const std::string path = TempPath("ring_time_c.pcd");
+  pcl::PCDWriter writer;
+  ASSERT_EQ(writer.writeBinaryCompressed(path, blob), 0);
+  auto scan = ReadScan(path);
+  ASSERT_TRUE(scan.ok()) << scan.message();
+  ASSERT_EQ(scan->ring.size(), 64u);
+  EXPECT_EQ(scan->ring[5], 26);
+  EXPECT_FLOAT_EQ(scan->time_s[40], 0.040f);
+  EXPECT_FLOAT_EQ(scan->points[40].x(), 41.0f);
+}
+
+TEST(ScanIo, BadRingAndNanTimeAreReported) {
+  const std::string path = TempPath("bad_ring.pcd");
+  const std::string header =
+      "VERSION 0.7\nFIELDS x y z ring time\nSIZE 4 4 4 4 4\nTYPE F F F F F\nCOUNT 1 1 1 1 1\nWIDTH 3\n"
+      "HEIGHT 1\nPOINTS 3\nDATA ascii\n";
+  WriteText(path, header + "1 2 3 4 0.01\n1 2 3 5 nan\n1 2 3 -1 0.02\n");
+  auto scan = ReadScan(path);
+  ASSERT_FALSE(scan.ok());
+  EXPECT_NE(scan.message().find("bad_ring.pcd:12: ring -1 is not a beam number"), std::string::npos) << scan.message();
+  WriteText(path, header + "1 2 3 4 0.01\n1 2 3 5 nan\n1 2 3 6 0.02\n");
+  scan = ReadScan(path);
+  ASSERT_TRUE(scan.ok()) << scan.message();
+  EXPECT_EQ(scan->points.size(), 2u);
+  EXPECT_EQ(scan->nonfinite_dropped, 1u);
+  EXPECT_EQ(scan->ring[1], 6);
 }
 
 TEST(ScanIo, TruncatedBinaryIsAnError) {
