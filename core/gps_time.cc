@@ -95,6 +95,27 @@ int LeapSecondsAtUtc(const CalendarTime& utc) {
   return 0;
 }
 
+int LeapSecondsAtUnixUtc(int64_t unix_s) {
+  const int64_t days = unix_s >= 0 ? unix_s / 86400 : (unix_s - 86399) / 86400;
+  CalendarTime utc;
+  CivilFromDays(days, &utc.year, &utc.month, &utc.day);
+  return LeapSecondsAtUtc(utc);
+}
+
+GpsTime GpsTime::FromUnixUtc(int64_t unix_s, int64_t nsec, int gpst_minus_utc_s) {
+  // Whole seconds are split into weeks in integers, so that the fraction keeps
+  // its nanoseconds in tow.
+  int64_t gps_s = unix_s - kUnixSecondsAtGpsEpoch + gpst_minus_utc_s + nsec / 1000000000;
+  int64_t ns = nsec % 1000000000;
+  if (ns < 0) {
+    ns += 1000000000;
+    --gps_s;
+  }
+  const int64_t week = gps_s >= 0 ? gps_s / 604800 : (gps_s - 604799) / 604800;
+  const int64_t sow = gps_s - week * 604800;
+  return GpsTime(static_cast<int>(week), static_cast<double>(sow) + static_cast<double>(ns) * 1e-9);
+}
+
 GpsTime GpsTime::FromUtc(const CalendarTime& utc) {
   return FromCalendar(utc) + static_cast<double>(LeapSecondsAtUtc(utc));
 }

@@ -43,6 +43,11 @@ class GpsTime {
   // Calendar date and time in UTC <-> GPST (leap seconds applied).
   static GpsTime FromUtc(const CalendarTime& utc);
   CalendarTime ToUtc() const;
+  // UTC as seconds and nanoseconds since 1970-01-01 00:00:00 UTC without
+  // leap seconds (POSIX/ROS time stamps) -> GPST, with the given
+  // GPST - UTC offset in seconds (from a navigation header or
+  // LeapSecondsAtUnixUtc). Exact to the resolution of tow.
+  static GpsTime FromUnixUtc(int64_t unix_s, int64_t nsec, int gpst_minus_utc_s);
   // BeiDou time (week, seconds of week) <-> GPST.
   static GpsTime FromBdt(int bdt_week, double bdt_sow_s);
   void ToBdt(int* bdt_week, double* bdt_sow_s) const;
@@ -82,6 +87,10 @@ class GpsTime {
 // GPST - UTC in seconds at a given UTC calendar time (table of IERS leap
 // seconds, 1981 to 2017; constant afterwards).
 int LeapSecondsAtUtc(const CalendarTime& utc);
+// The same for a POSIX time (seconds since 1970-01-01 UTC).
+int LeapSecondsAtUnixUtc(int64_t unix_s);
+// POSIX seconds of the GPS epoch 1980-01-06 00:00:00 UTC.
+inline constexpr int64_t kUnixSecondsAtGpsEpoch = 315964800;
 // Days since 1970-01-01 of a proleptic Gregorian date.
 int64_t DaysFromCivil(int year, int month, int day);
 // Day of year (1..366) of a calendar date.

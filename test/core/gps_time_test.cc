@@ -54,6 +54,58 @@ TEST(GpsTime, LeapSeconds) {
   EXPECT_NEAR(utc.second, 16.0, 1e-9);
 }
 
+TEST(GpsTime, LeapSecondsAtUnixUtcAgainstIersDates) {
+  // Each IERS step at its POSIX second (UTC midnight), and the second before.
+  struct Step {
+    int64_t unix_s;
+    int before, after;
+  };
+  const Step steps[] = {
+      {362793600, 0, 1},     // 1981-07-01
+      {915148800, 12, 13},   // 1999-01-01
+      {1136073600, 13, 14},  // 2006-01-01
+      {1230768000, 14, 15},  // 2009-01-01
+      {1341100800, 15, 16},  // 2012-07-01
+      {1435708800, 16, 17},  // 2015-07-01
+      {1483228800, 17, 18},  // 2017-01-01
+  };
+  for (const Step& s : steps) {
+    EXPECT_EQ(LeapSecondsAtUnixUtc(s.unix_s - 1), s.before) << s.unix_s;
+    EXPECT_EQ(LeapSecondsAtUnixUtc(s.unix_s), s.after) << s.unix_s;
+  }
+  EXPECT_EQ(LeapSecondsAtUnixUtc(kUnixSecondsAtGpsEpoch), 0);
+  EXPECT_EQ(LeapSecondsAtUnixUtc(1556455456), 18);  // 2019-04-28
+  // Its agreement with the calendar form over a span of days.
+  for (int64_t t = 1420070400; t < 1500000000; t += 86400 * 7 + 3601) {
+    const int64_t days = t / 86400;
+    const GpsTime as_gpst = GpsTime::FromUnixUtc(days * 86400, 0, 0);
+    EXPECT_EQ(LeapSecondsAtUnixUtc(t), LeapSecondsAtUtc(as_gpst.ToCalendar())) << t;
+  }
+}
+
+TEST(GpsTime, FromUnixUtc) {
+  // 2019-04-28 12:44:16 UTC = 12:44:34 GPST = week 2051, 45874 s (RTKLIB's header of the UrbanNav log).
+  const GpsTime t = GpsTime::FromUnixUtc(1556455456, 0, 18);
+  EXPECT_EQ(t.week(), 2051);
+  EXPECT_DOUBLE_EQ(t.tow_s(), 45874.0);
+  EXPECT_TRUE(t == GpsTime::FromUtc({2019, 4, 28, 12, 44, 16.0}));
+  // Nanoseconds survive in tow; an offset of 17 moves the time by a second.
+  const GpsTime f = GpsTime::FromUnixUtc(1556455455, 997000001, 18);
+  EXPECT_EQ(f.week(), 2051);
+  EXPECT_NEAR(f.tow_s(), 45873.997000001, 2e-10);
+  EXPECT_NEAR(GpsTime::FromUnixUtc(1556455456, 0, 17) - t, -1.0, 1e-12);
+  // nsec outside [0, 1e9) is carried into the seconds.
+  EXPECT_NEAR(GpsTime::FromUnixUtc(1556455457, -250000000, 18) - t, 0.75, 1e-9);
+  EXPECT_NEAR(GpsTime::FromUnixUtc(1556455455, 1250000000, 18) - t, 0.25, 1e-9);
+  // The GPS epoch, and a week boundary: Saturday 23:59:42 UTC + 18 s = week start.
+  const GpsTime e = GpsTime::FromUnixUtc(kUnixSecondsAtGpsEpoch, 0, 0);
+  EXPECT_EQ(e.week(), 0);
+  EXPECT_DOUBLE_EQ(e.tow_s(), 0.0);
+  const GpsTime w = GpsTime::FromUnixUtc(kUnixSecondsAtGpsEpoch + 2051LL * 604800 - 18, 0, 18);
+  EXPECT_EQ(w.week(), 2051);
+  EXPECT_DOUBLE_EQ(w.tow_s(), 0.0);
+}
+
 TEST(GpsTime, BeidouTime) {
   // BDT epoch: 2006-01-01 00:00:00 UTC = GPS week 1356, 14 s.
   const GpsTime t = GpsTime::FromBdt(0, 0.0);
