@@ -19,3 +19,6 @@ add_subdirectory(sim)
 add_executable(skygraph_detect skygraph_detect.cc)
 target_link_libraries(skygraph_detect PRIVATE skygraph_apps skygraph_perception gflags glog::glog)
 skygraph_target_options(skygraph_detect)
+
+# ROS 1 bags and u-blox UBX into the log layout (issue 14).
+add_subdirectory(import)

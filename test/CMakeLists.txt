@@ -40,3 +40,4 @@ skygraph_add_test(nlos_score_test SOURCES apps/nlos_score_test.cc LIBS skygraph_
 add_subdirectory(factors)
 add_subdirectory(perception)
 add_subdirectory(sim)
+add_subdirectory(import)
