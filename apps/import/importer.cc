@@ -38,12 +38,15 @@ std::string Basename(const std::string& path) {
 
 std::string Fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
 std::string Fmt(const char* format, ...) {
-  char buf[512];
-  va_list args;
+  va_list args, copy;
   va_start(args, format);
-  std::vsnprintf(buf, sizeof(buf), format, args);
+  va_copy(copy, args);
+  const int n = std::vsnprintf(nullptr, 0, format, copy);
+  va_end(copy);
+  std::string out(n > 0 ? static_cast<size_t>(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(out.data(), out.size() + 1, format, args);
   va_end(args);
-  return buf;
+  return out;
 }
 
 std::string JsonString(const std::string& s) {

@@ -18,6 +18,8 @@
 #include <gtest/gtest.h>
 
 #include "apps/lidar_nlos.h"
+#include "core/rinex_nav.h"
+#include "core/rinex_obs.h"
 #include "core/file_util.h"
 #include "perception/rig.h"
 #include "perception/scan_io.h"
@@ -30,6 +32,8 @@ using skygraph::testing::SharedData;
 
 const std::string kPython = SKYGRAPH_ROS_PYTHON;
 const std::string kScript = SKYGRAPH_IMPORT_SCRIPT;
+const std::string kUbxScript = SKYGRAPH_UBX_SCRIPT;
+const std::string kPlainPython = SKYGRAPH_PYTHON3;
 const std::string kImporter = std::string(SKYGRAPH_BINARY_DIR) + "/apps/import/skygraph_import";
 const std::string kTst = "gnss/hk_tst_ublox_m8t_20190428";
 constexpr double kScanMiddleTow0 = 46710.0;  // make_test_bags.py SCAN_MIDDLE_TOW0
@@ -558,6 +562,123 @@ TEST_F(ImportTest, ImportedLogIsSolvedAndDetected) {
   std::map<std::string, int> rows_per_epoch;
   for (const auto& n : nlos) rows_per_epoch[n[1]]++;
   EXPECT_EQ(rows_per_epoch.size(), 3u);  // every scan served its GNSS epoch
+}
+
+// No raw u-blox log is among the shared data: make_test_ubx.py writes
+// RXM-RAWX from the first 120 epochs of the UrbanNav M8T observations and
+// RXM-SFRBX subframes 1-3 from the GPS ephemerides of its navigation file.
+// skygraph_import --ubx runs convbin; its RINEX must give back the source.
+TEST(ImportUbx, ConvbinRinexAgreesWithTheSource) {
+  SKYGRAPH_REQUIRE_DATA("gnss/hk_tst_ublox_m8t_20190428/COM3_190428_124409.obs");
+  if (kPlainPython.empty()) GTEST_SKIP() << "no python3 found";
+  if (Shell("command -v convbin").rc != 0) GTEST_SKIP() << "convbin not found (Debian package rtklib)";
+  const std::string dir = ::testing::TempDir() + "skygraph_import_ubx_" + std::to_string(::getpid());
+  ASSERT_TRUE(MakeDirs(dir));
+  const std::string obs = SharedData(kTst + "/COM3_190428_124409.obs"), nav = SharedData(kTst + "/hksc1180.19n");
+  RunResult r = Shell(Quote(kPlainPython) + " " + Quote(kUbxScript) + " " + Quote(obs) + " " + Quote(nav) + " 120 " +
+                      Quote(dir + "/m8t.ubx"));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("120 epochs, 24 GPS ephemerides"), std::string::npos) << r.output;
+  r = Shell(Quote(kImporter) + " --ubx=" + Quote(dir + "/m8t.ubx") + " --out=" + Quote(dir + "/log"));
+  ASSERT_EQ(r.rc, 0) << r.output;
+
+  // Observations: every epoch, satellite and value of the source.
+  auto src = RinexObsReader::Open(obs);
+  auto got = RinexObsReader::Open(dir + "/log/gnss/obs.rnx");
+  ASSERT_TRUE(src.ok() && got.ok()) << src.message() << got.message();
+  ObsEpoch a, b;
+  int epochs = 0;
+  size_t values = 0;
+  while (epochs < 120 && src.value()->Next(&a)) {
+    ASSERT_TRUE(got.value()->Next(&b)) << "epoch " << epochs;
+    ++epochs;
+    EXPECT_NEAR(b.time - a.time, 0.0, 1e-7) << a.time.ToString();
+    ASSERT_EQ(a.sats.size(), b.sats.size()) << a.time.ToString();
+    for (const SatObservation& sa : a.sats) {
+      const SatObservation* sb = nullptr;
+      for (const SatObservation& x : b.sats) {
+        if (x.sat == sa.sat) sb = &x;
+      }
+      ASSERT_NE(sb, nullptr) << sa.sat.ToString() << " at " << a.time.ToString();
+      EXPECT_EQ(sb->code, sa.code);
+      EXPECT_NEAR(sb->pseudorange_m, sa.pseudorange_m, 5e-4);
+      EXPECT_EQ(HasValue(sb->carrier_cycles), HasValue(sa.carrier_cycles));
+      if (HasValue(sa.carrier_cycles)) {
+        // Observed: convbin 2.4.3 b34 writes the phase of the BeiDou GEO
+        // satellites (C01-C05) half a cycle above the cpMes it decodes; the
+        // source file (RTKCONV 2.4.3 b30 from the M8T's own raw data) does not.
+        const bool bds_geo = sa.sat.system() == GnssSystem::kBeidou && sa.sat.prn() <= 5;
+        EXPECT_NEAR(sb->carrier_cycles, sa.carrier_cycles + (bds_geo ? 0.5 : 0.0), 5e-4) << sa.sat.ToString();
+      }
+      EXPECT_NEAR(sb->doppler_hz, sa.doppler_hz, 1.5e-3);  // doMes is a float32
+      EXPECT_EQ(sb->cn0_dbhz, sa.cn0_dbhz);
+      ++values;
+    }
+  }
+  EXPECT_EQ(epochs, 120);
+  EXPECT_FALSE(got.value()->Next(&b));
+  EXPECT_GT(values, 1400u);  // satellite-epochs compared (1443)
+
+  // Ephemerides: each of the 24 decoded from the subframes equals its source record.
+  auto src_nav = ReadRinexNavFiles({nav});
+  auto got_nav = ReadRinexNavFiles({dir + "/log/gnss/nav.rnx"});
+  ASSERT_TRUE(src_nav.ok() && got_nav.ok()) << src_nav.message() << got_nav.message();
+  EXPECT_EQ(got_nav->NumKepler(), 24u);
+  int matched = 0;
+  for (int prn = 1; prn <= 32; ++prn) {
+    const SatId sat{GnssSystem::kGps, prn};
+    for (const KeplerEphemeris& e : got_nav->kepler(sat)) {
+      const KeplerEphemeris* s = nullptr;
+      for (const KeplerEphemeris& c : src_nav->kepler(sat)) {
+        if (c.toe == e.toe && c.iode == e.iode) s = &c;
+      }
+      ASSERT_NE(s, nullptr) << sat.ToString() << " toe " << e.toe.ToString();
+      ++matched;
+      // Each field against its source within 1/100 of the message's resolution
+      // (IS-GPS-200 scale factors): the same integer went through the
+      // subframe. (The HKSC file's rate terms sit 5e-4 resolution steps off
+      // the grid: its writer converted semicircles with a slightly short pi.)
+      const double sc = M_PI;
+      const std::tuple<double, double, double> fields[] = {
+          {e.af0_s, s->af0_s, std::ldexp(1, -31)}, {e.af1_sps, s->af1_sps, std::ldexp(1, -43)},
+          {e.af2_sps2, s->af2_sps2, std::ldexp(1, -55)}, {e.sqrt_a_sqrtm, s->sqrt_a_sqrtm, std::ldexp(1, -19)},
+          {e.e, s->e, std::ldexp(1, -33)}, {e.i0_rad, s->i0_rad, sc * std::ldexp(1, -31)},
+          {e.omega0_rad, s->omega0_rad, sc * std::ldexp(1, -31)}, {e.omega_rad, s->omega_rad, sc * std::ldexp(1, -31)},
+          {e.m0_rad, s->m0_rad, sc * std::ldexp(1, -31)}, {e.delta_n_radps, s->delta_n_radps, sc * std::ldexp(1, -43)},
+          {e.idot_radps, s->idot_radps, sc * std::ldexp(1, -43)},
+          {e.omega_dot_radps, s->omega_dot_radps, sc * std::ldexp(1, -43)}, {e.cuc_rad, s->cuc_rad, std::ldexp(1, -29)},
+          {e.cus_rad, s->cus_rad, std::ldexp(1, -29)}, {e.crc_m, s->crc_m, std::ldexp(1, -5)},
+          {e.crs_m, s->crs_m, std::ldexp(1, -5)}, {e.cic_rad, s->cic_rad, std::ldexp(1, -29)},
+          {e.cis_rad, s->cis_rad, std::ldexp(1, -29)}, {e.tgd_s[0], s->tgd_s[0], std::ldexp(1, -31)},
+          {e.toe_sow_s, s->toe_sow_s, 16.0}, {e.ura_m, s->ura_m, 0.01}};
+      for (size_t k = 0; k < std::size(fields); ++k) {
+        const auto [x, y, step] = fields[k];
+        EXPECT_LE(std::abs(x - y), 0.01 * step) << sat.ToString() << " field " << k << ": " << x << " vs " << y;
+      }
+      EXPECT_TRUE(e.toc == s->toc);
+      EXPECT_NEAR(e.ttr - s->ttr, 0.0, 1e-9);
+      EXPECT_EQ(e.iodc, s->iodc);
+      EXPECT_EQ(e.health, s->health);
+      EXPECT_EQ(e.week, s->week);
+    }
+  }
+  EXPECT_EQ(matched, 24);
+
+  // The converted log solves (GPS only: the subframes are GPS LNAV).
+  r = Shell(Quote(std::string(SKYGRAPH_BINARY_DIR) + "/apps/skygraph_solve") + " --log=" + Quote(dir + "/log") +
+            " --modes=wls_esf --out=" + Quote(dir + "/solve"));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(ReadWholeFile(dir + "/solve/summary.json").find("\"epochs\": 120"), std::string::npos);
+
+  // No RXM-RAWX: a clear error naming the file.
+  {
+    std::ofstream f(dir + "/empty.ubx", std::ios::binary);
+    f << "not a u-blox file";
+  }
+  r = Shell(Quote(kImporter) + " --ubx=" + Quote(dir + "/empty.ubx") + " --out=" + Quote(dir + "/log2"));
+  EXPECT_EQ(r.rc, 1) << r.output;
+  EXPECT_NE(r.output.find("empty.ubx: convbin wrote no observation epoch"), std::string::npos) << r.output;
+  Shell("rm -rf " + Quote(dir));
 }
 
 }  // namespace
