@@ -9,8 +9,8 @@ PACKAGES=(
   zlib1g-dev liblzf-dev rtklib
   # skygraph_import (issue 14): ROS 1 bags read with rosbag_storage and the
   # sensor_msgs types; the tests write bags with Debian's python3-rosbag.
-  librosbag-storage-dev libsensor-msgs-dev
-  python3-rosbag python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+  librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev
+  python3-rosbag python3-genpy python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
