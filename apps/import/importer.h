@@ -30,7 +30,7 @@ struct ImportOptions {
   std::vector<std::string> nav;       // RINEX navigation files, copied into gnss/
   std::string ubx;                    // u-blox raw file (RXM-RAWX, RXM-SFRBX) converted with convbin instead of obs
   std::string convbin = "convbin";    // RTKLIB's converter (Debian rtklib), looked up on PATH
-  std::string lidar_topic;            // sensor_msgs/PointCloud2 topic ("" : no scans)
+  std::string lidar_topic = "/velodyne_points";  // sensor_msgs/PointCloud2 topic ("" : no scans)
   std::string truth_topic;            // INSPVAX, BESTPOS, NavSatFix or NavPVT topic ("" : no truth.csv)
   std::string pose_topic;             // INSPVAX, Odometry or PoseStamped topic ("" : no pose.csv)
   std::optional<int> utc_to_gpst_s;   // GPST - UTC, seconds; unset: navigation header, else the table

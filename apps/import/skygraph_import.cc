@@ -3,6 +3,7 @@
 // data (the message names the file, bag, topic and message index), 2 usage.
 #include <cstdio>
 #include <iostream>
+#include <vector>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
@@ -140,7 +141,19 @@ int Main(int argc) {
                 t == &r.truth ? "truth.csv" : "pose.csv", t->written, t->messages, t->topic.c_str(), t->datatype.c_str(),
                 t->skipped, t->time_source.c_str());
   }
-  std::printf("summary: %s/import.json\n", options->out_dir.c_str());
+  // The effective settings, a flag file that reruns the import.
+  if (std::FILE* f = std::fopen((options->out_dir + "/skygraph_import.flags").c_str(), "w")) {
+    std::vector<gflags::CommandLineFlagInfo> flags;
+    gflags::GetAllFlags(&flags);
+    for (const auto& flag : flags) {
+      if (flag.filename.find("skygraph_import") != std::string::npos) {
+        std::fprintf(f, "--%s=%s\n", flag.name.c_str(), flag.current_value.c_str());
+      }
+    }
+    std::fclose(f);
+  }
+  std::printf("summary: %s/import.json, settings: %s/skygraph_import.flags\n", options->out_dir.c_str(),
+              options->out_dir.c_str());
   return 0;
 }
 

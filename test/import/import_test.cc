@@ -248,6 +248,9 @@ TEST_F(ImportTest, EveryLayoutRoundTripsEveryPoint) {
   EXPECT_NE(json.find("\"points_written\": " + std::to_string(3 * n + kitti_.points.size())), std::string::npos) << json;
   EXPECT_NE(json.find("\"lidar_time_field\": \"time\""), std::string::npos) << json;
   EXPECT_NE(r.output.find(std::to_string(nan_returns) + " non-finite points dropped"), std::string::npos) << r.output;
+  const std::string settings = ReadWholeFile(log + "/skygraph_import.flags");
+  EXPECT_NE(settings.find("--truth_topic=/novatel_data/inspvax\n"), std::string::npos) << settings;
+  EXPECT_NE(settings.find("--lidar_stamp=end\n"), std::string::npos) << settings;
 
   // rig.flags: the extrinsic, the footprint and the time offset.
   const std::string rig = ReadWholeFile(log + "/rig.flags");
