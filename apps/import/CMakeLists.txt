@@ -39,6 +39,6 @@ target_link_libraries(skygraph_import PUBLIC skygraph_core skygraph_perception P
 skygraph_target_options(skygraph_import)
 
 add_executable(skygraph_import_bin skygraph_import.cc)
-set_target_properties(skygraph_import_bin PROPERTIES OUTPUT_NAME skygraph_import)
+set_target_properties(skygraph_import_bin PROPERTIES OUTPUT_NAME skygraph_import RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
 target_link_libraries(skygraph_import_bin PRIVATE skygraph_import gflags glog::glog)
 skygraph_target_options(skygraph_import_bin)
