@@ -1,4 +1,5 @@
-# The simulator library (docs/simulator.md) and its programs.
+# The simulator library (docs/simulator.md) and its programs. It writes its
+# scans with perception's PCD writer (one writer in the project).
 add_library(skygraph_sim
   constellation.cc
   lidar.cc
@@ -7,7 +8,7 @@ add_library(skygraph_sim
   simulator.cc
 )
 target_include_directories(skygraph_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(skygraph_sim PUBLIC skygraph_core Eigen3::Eigen glog::glog)
+target_link_libraries(skygraph_sim PUBLIC skygraph_core skygraph_perception Eigen3::Eigen glog::glog)
 skygraph_target_options(skygraph_sim)
 
 add_executable(skygraph_simulate ${PROJECT_SOURCE_DIR}/apps/skygraph_simulate.cc)

@@ -66,6 +66,141 @@ bool ParseVehicleType(const std::string& s, VehicleType* t) {
   return true;
 }
 
+bool ParseBool(const std::string& s, bool* b) {
+  if (s == "true" || s == "1") *b = true;
+  else if (s == "false" || s == "0") *b = false;
+  else return false;
+  return true;
+}
+
+std::string IntervalText(const Interval& r) { return Num(r.min) + "," + Num(r.max); }
+
+const char* const kBusBehaviours[] = {"parked", "overtaking", "overtaken", "oncoming", "stop_and_go"};
+
+bool KnownBehaviour(const std::string& b) {
+  for (const char* k : kBusBehaviours) {
+    if (b == k) return true;
+  }
+  return false;
+}
+
+// The family's flags (--family_<name>=...): intervals, probabilities, lists.
+// Returns false when the name is not a family flag; *error is set when the value is bad.
+bool ApplyFamilyFlag(const std::string& name, const std::string& value, FamilyOptions* f, std::string* error) {
+  const std::map<std::string, Interval*> intervals = {
+      {"family_lidar_height_m", &f->lidar_height_m}, {"family_rig_speed_mps", &f->rig_speed_mps},
+      {"family_buses", &f->buses}, {"family_bus_distance_m", &f->bus_distance_m},
+      {"family_relative_speed_mps", &f->relative_speed_mps}, {"family_distractors", &f->distractors},
+      {"family_cars", &f->cars}, {"family_pedestrians", &f->pedestrians}, {"family_poles", &f->poles},
+      {"family_pavement_m", &f->pavement_m}, {"family_building_height_m", &f->building_height_m},
+      {"family_start_gps_tow_s", &f->start_gps_tow_s}};
+  const std::map<std::string, double*> probabilities = {
+      {"family_rig_stop_probability", &f->rig_stop_probability},
+      {"family_occluder_probability", &f->occluder_probability},
+      {"family_open_side_probability", &f->open_side_probability},
+      {"family_time_field_probability", &f->time_field_probability}};
+  std::vector<double> v;
+  if (const auto it = intervals.find(name); it != intervals.end()) {
+    if (!ToNumbers(value, 2, 2, &v)) *error = "min,max";
+    else *it->second = Interval{v[0], v[1]};
+  } else if (const auto p = probabilities.find(name); p != probabilities.end()) {
+    if (!ToDouble(value, p->second)) *error = "a probability";
+  } else if (name == "family_rig_weights") {
+    if (!ToNumbers(value, 3, 3, &v)) *error = "tripod,parked_car,moving_car weights";
+    else f->rig_weights = Eigen::Vector3d(v[0], v[1], v[2]);
+  } else if (name == "family_bus_behaviours") {
+    f->bus_behaviours.clear();
+    for (const std::string& b : Split(value, ',')) {
+      if (!KnownBehaviour(b)) {
+        *error = "a list of parked, overtaking, overtaken, oncoming, stop_and_go";
+        return true;
+      }
+      f->bus_behaviours.push_back(b);
+    }
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string FamilyText(const FamilyOptions& f) {
+  std::string s;
+  const auto add = [&](const std::string& name, const std::string& value) { s += "--" + name + "=" + value + "\n"; };
+  add("family", "random_street");
+  add("family_lidar_height_m", IntervalText(f.lidar_height_m));
+  add("family_rig_weights", Num(f.rig_weights.x()) + "," + Num(f.rig_weights.y()) + "," + Num(f.rig_weights.z()));
+  add("family_rig_speed_mps", IntervalText(f.rig_speed_mps));
+  add("family_rig_stop_probability", Num(f.rig_stop_probability));
+  add("family_buses", IntervalText(f.buses));
+  add("family_bus_distance_m", IntervalText(f.bus_distance_m));
+  std::string behaviours;
+  for (const std::string& b : f.bus_behaviours) behaviours += (behaviours.empty() ? "" : ",") + b;
+  add("family_bus_behaviours", behaviours);
+  add("family_relative_speed_mps", IntervalText(f.relative_speed_mps));
+  add("family_occluder_probability", Num(f.occluder_probability));
+  add("family_distractors", IntervalText(f.distractors));
+  add("family_cars", IntervalText(f.cars));
+  add("family_pedestrians", IntervalText(f.pedestrians));
+  add("family_poles", IntervalText(f.poles));
+  add("family_pavement_m", IntervalText(f.pavement_m));
+  add("family_building_height_m", IntervalText(f.building_height_m));
+  add("family_open_side_probability", Num(f.open_side_probability));
+  add("family_time_field_probability", Num(f.time_field_probability));
+  add("family_start_gps_tow_s", IntervalText(f.start_gps_tow_s));
+  return s;
+}
+
+// "" when the family's ranges are usable, else "--flag: what is wrong" with *flag its name.
+std::string ValidateFamily(const FamilyOptions& f, std::string* flag) {
+  const auto fail = [&](const std::string& name, const std::string& what) {
+    *flag = name;
+    return "--" + name + ": " + what;
+  };
+  const std::pair<const char*, const Interval*> intervals[] = {
+      {"family_lidar_height_m", &f.lidar_height_m}, {"family_rig_speed_mps", &f.rig_speed_mps},
+      {"family_buses", &f.buses}, {"family_bus_distance_m", &f.bus_distance_m},
+      {"family_relative_speed_mps", &f.relative_speed_mps}, {"family_distractors", &f.distractors},
+      {"family_cars", &f.cars}, {"family_pedestrians", &f.pedestrians}, {"family_poles", &f.poles},
+      {"family_pavement_m", &f.pavement_m}, {"family_building_height_m", &f.building_height_m},
+      {"family_start_gps_tow_s", &f.start_gps_tow_s}};
+  for (const auto& [name, r] : intervals) {
+    if (!(r->min <= r->max) || r->min < 0.0) return fail(name, "needs 0 <= min <= max");
+  }
+  const std::pair<const char*, const Interval*> counts[] = {{"family_buses", &f.buses},
+                                                            {"family_distractors", &f.distractors},
+                                                            {"family_cars", &f.cars},
+                                                            {"family_pedestrians", &f.pedestrians},
+                                                            {"family_poles", &f.poles}};
+  for (const auto& [name, r] : counts) {
+    if (r->min != std::floor(r->min) || r->max != std::floor(r->max) || r->max > 20.0) {
+      return fail(name, "counts are whole numbers up to 20");
+    }
+  }
+  if (f.lidar_height_m.min <= 0.0 || f.lidar_height_m.max > 5.0) return fail("family_lidar_height_m", "must be within (0, 5] m");
+  if (f.rig_speed_mps.min <= 0.0 || f.rig_speed_mps.max > 20.0) return fail("family_rig_speed_mps", "must be within (0, 20] m/s");
+  if (f.relative_speed_mps.min <= 0.0 || f.relative_speed_mps.max > 15.0) {
+    return fail("family_relative_speed_mps", "must be within (0, 15] m/s");
+  }
+  if (f.bus_distance_m.min < 0.3) return fail("family_bus_distance_m", "a bus nearer than 0.3 m would touch the sensor");
+  if (f.bus_distance_m.max > 30.0) return fail("family_bus_distance_m", "at most 30 m");
+  if (f.pavement_m.min < 1.0) return fail("family_pavement_m", "at least 1 m (pedestrians and poles stand there)");
+  if (f.building_height_m.min < 3.0) return fail("family_building_height_m", "at least 3 m");
+  if (f.start_gps_tow_s.max >= kSecondsPerWeek) return fail("family_start_gps_tow_s", "must be below 604800 s");
+  const std::pair<const char*, double> probabilities[] = {
+      {"family_rig_stop_probability", f.rig_stop_probability},
+      {"family_occluder_probability", f.occluder_probability},
+      {"family_open_side_probability", f.open_side_probability},
+      {"family_time_field_probability", f.time_field_probability}};
+  for (const auto& [name, p] : probabilities) {
+    if (!(p >= 0.0 && p <= 1.0)) return fail(name, "must be a probability in [0, 1]");
+  }
+  if (!(f.rig_weights.minCoeff() >= 0.0) || !(f.rig_weights.sum() > 0.0)) {
+    return fail("family_rig_weights", "weights must be >= 0 and not all 0");
+  }
+  if (f.bus_behaviours.empty() && f.buses.max > 0.0) return fail("family_bus_behaviours", "needs at least one behaviour");
+  return "";
+}
+
 std::string StopsText(const std::vector<Stop>& stops) {
   std::string s;
   for (const Stop& st : stops) s += "," + Num(st.start_s) + "," + Num(st.duration_s);
@@ -122,7 +257,8 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
       {"acceleration_mps2", &o->acceleration_mps2}, {"lidar_height_m", &o->lidar_height_m},
       {"lidar_rate_hz", &o->lidar_rate_hz}, {"lidar_azimuth_step_deg", &o->lidar_azimuth_step_deg},
       {"lidar_max_range_m", &o->lidar_max_range_m}, {"lidar_min_range_m", &o->lidar_min_range_m},
-      {"lidar_noise_m", &o->lidar_noise_m}, {"clock_bias_s", &o->clock_bias_s},
+      {"lidar_noise_m", &o->lidar_noise_m}, {"lidar_mount_x_m", &o->lidar_mount_x_m},
+      {"lidar_scan_start_azimuth_deg", &o->lidar_scan_start_azimuth_deg}, {"clock_bias_s", &o->clock_bias_s},
       {"clock_drift_sps", &o->clock_drift_sps}, {"clock_drift_noise_sps", &o->clock_drift_noise_sps},
       {"beidou_isb_m", &o->beidou_isb_m}, {"galileo_isb_m", &o->galileo_isb_m},
       {"cn0_zenith_dbhz", &o->cn0_zenith_dbhz}, {"cn0_horizon_dbhz", &o->cn0_horizon_dbhz},
@@ -157,10 +293,24 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
     double k = 0.0;
     if (!ToDouble(value, &k) || k != std::floor(k)) return bad("an integer");
     o->lidar_keep_every = static_cast<int>(k);
-  } else if (name == "lidar") {
-    if (value == "true" || value == "1") o->lidar = true;
-    else if (value == "false" || value == "0") o->lidar = false;
-    else return bad("true or false");
+  } else if (name == "lidar" || name == "lidar_distortion" || name == "lidar_time_field") {
+    bool* b = name == "lidar" ? &o->lidar : (name == "lidar_distortion" ? &o->lidar_distortion : &o->lidar_time_field);
+    if (!ParseBool(value, b)) return bad("true or false");
+  } else if (name == "lidar_rotation") {
+    if (value != "cw" && value != "ccw") return bad("cw or ccw (seen from above)");
+    o->lidar_clockwise = value == "cw";
+  } else if (name == "rig_vehicle") {
+    if (value != "car" && value != "none") return bad("car or none (a tripod)");
+    o->rig_car = value == "car";
+  } else if (name == "family") {
+    if (value != "random_street" && value != "none") return bad("random_street or none");
+    o->family.enabled = value == "random_street";
+  } else if (name.rfind("family_", 0) == 0) {
+    std::string error;
+    if (!ApplyFamilyFlag(name, value, &o->family, &error)) {
+      return Status::Error(where + "unknown flag --" + name + " (docs/simulator.md lists the scenario flags)");
+    }
+    if (!error.empty()) return bad(error);
   } else if (name == "systems") {
     o->systems = value;
   } else if (name == "nav") {
@@ -300,6 +450,18 @@ std::string ScenarioOptions::Validate() const {
        "must be above lidar_min_range_m and <= 200 m", lidar_max_range_m},
       {"lidar_min_range_m", lidar_min_range_m >= 0.0, "must be >= 0 m", lidar_min_range_m},
       {"lidar_noise_m", lidar_noise_m >= 0.0 && lidar_noise_m < 1.0, "must be in [0, 1) m", lidar_noise_m},
+      {"lidar_scan_start_azimuth_deg", std::abs(lidar_scan_start_azimuth_deg) <= 360.0, "must be within +-360 deg",
+       lidar_scan_start_azimuth_deg},
+      {"lidar_mount_x_m", std::abs(lidar_mount_x_m) <= 5.0, "must be within +-5 m of the car's centre",
+       lidar_mount_x_m},
+      {"rig_speed_mps", rig_car || rig_speed_mps == 0.0, "needs a vehicle: a tripod (--rig_vehicle=none) is static",
+       rig_speed_mps},
+      {"lidar_height_m",
+       !rig_car || std::abs(lidar_mount_x_m) >= 0.5 * VehicleSize(VehicleType::kCar, *this).x() ||
+           lidar_height_m >= VehicleSize(VehicleType::kCar, *this).z() + 0.2,
+       "puts a roof-mounted LiDAR less than 0.2 m above the car's 1.5 m roof (mount it at the front with "
+       "--lidar_mount_x_m=2.45, or use --rig_vehicle=none)",
+       lidar_height_m},
       {"clock_bias_s", std::abs(clock_bias_s) < 1e-3, "must be below 1 ms in magnitude", clock_bias_s},
       {"clock_drift_sps", std::abs(clock_drift_sps) < 1e-5, "must be below 1e-5 s/s", clock_drift_sps},
       {"clock_drift_noise_sps", clock_drift_noise_sps >= 0.0, "must be >= 0", clock_drift_noise_sps},
@@ -369,6 +531,12 @@ std::string ScenarioOptions::Validate() const {
       if (s.duration_s <= 0.0 || s.start_s < 0.0) return at_line(v.line) + "--vehicle: stops need start >= 0 and duration > 0";
     }
   }
+  if (family.enabled) {
+    // The scene is drawn from the family (apps/sim/family.h) and checked then.
+    std::string flag;
+    const std::string f = ValidateFamily(family, &flag);
+    return f.empty() ? "" : Where(flag) + f;
+  }
   // Geometry: nothing inside a building, nothing on the rig, the rig on the route.
   const Scene scene(*this);
   return scene.CheckPlacement();
@@ -400,6 +568,8 @@ std::string ScenarioOptions::ToFlags() const {
   add("lidar_height_m", Num(lidar_height_m));
   add("antenna_in_lidar_m", Num(antenna_in_lidar_m.x()) + "," + Num(antenna_in_lidar_m.y()) + "," +
                                 Num(antenna_in_lidar_m.z()));
+  add("rig_vehicle", rig_car ? "car" : "none");
+  add("lidar_mount_x_m", Num(lidar_mount_x_m));
   add("lidar", lidar ? "true" : "false");
   add("lidar_rate_hz", Num(lidar_rate_hz));
   add("lidar_keep_every", std::to_string(lidar_keep_every));
@@ -407,6 +577,10 @@ std::string ScenarioOptions::ToFlags() const {
   add("lidar_max_range_m", Num(lidar_max_range_m));
   add("lidar_min_range_m", Num(lidar_min_range_m));
   add("lidar_noise_m", Num(lidar_noise_m));
+  add("lidar_distortion", lidar_distortion ? "true" : "false");
+  add("lidar_rotation", lidar_clockwise ? "cw" : "ccw");
+  add("lidar_scan_start_azimuth_deg", Num(lidar_scan_start_azimuth_deg));
+  add("lidar_time_field", lidar_time_field ? "true" : "false");
   add("buildings_left", RowText(buildings_left));
   add("buildings_right", RowText(buildings_right));
   for (const BuildingSpec& b : buildings) {
@@ -434,6 +608,7 @@ std::string ScenarioOptions::ToFlags() const {
       {"tropo_temperature_c", tropo_temperature_c}, {"tropo_pressure_hpa", tropo_pressure_hpa},
       {"tropo_humidity", tropo_humidity}};
   for (const auto& [n, v] : scalars) add(n, Num(v));
+  if (family.enabled) s += FamilyText(family);
   return s;
 }
 

@@ -72,6 +72,38 @@ struct BuildingSpec {
   int line = 0;
 };
 
+// A closed interval [min, max] of a drawn quantity.
+struct Interval {
+  double min = 0.0;
+  double max = 0.0;
+};
+
+// The ranges of a randomized scene family (--family=random_street): the
+// seed draws one explicit scene from them (apps/sim/family.h); the drawn
+// scene replaces the route, rig, LiDAR mount, buildings and traffic of the
+// file and keeps its other settings. docs/simulator.md describes the draw.
+struct FamilyOptions {
+  bool enabled = false;                         // --family=random_street (none: off)
+  Interval lidar_height_m{0.8, 2.2};            // LiDAR optical centre above the ground, metres
+  Eigen::Vector3d rig_weights{1.0, 1.0, 2.0};   // relative odds of a tripod, a parked car, a moving car
+  Interval rig_speed_mps{3.0, 10.0};            // cruise speed of a moving rig, m/s
+  double rig_stop_probability = 0.3;            // a moving rig stops once (2-8 s)
+  Interval buses{0, 3};                         // number of double-deckers (whole numbers)
+  Interval bus_distance_m{1.2, 10.0};           // lateral distance of a bus's near face from the sensor, metres
+  std::vector<std::string> bus_behaviours{"parked", "overtaking", "overtaken", "oncoming", "stop_and_go"};
+  Interval relative_speed_mps{2.0, 10.0};       // speed of a passing bus relative to the rig, m/s
+  double occluder_probability = 0.5;            // per bus: a pedestrian, pole, car or van between the sensor and it
+  Interval distractors{0, 3};                   // box trucks and vans
+  Interval cars{0, 4};                          // other cars
+  Interval pedestrians{0, 8};                   // on the pavements
+  Interval poles{0, 6};                         // lamp posts at the kerbs
+  Interval pavement_m{2.0, 8.0};                // kerb (outermost vehicle side + 0.5 m) to the facades, metres
+  Interval building_height_m{6.0, 90.0};        // block heights, metres
+  double open_side_probability = 0.15;          // a side of the street without buildings
+  double time_field_probability = 0.7;          // the scans carry the per-point `time` field
+  Interval start_gps_tow_s{0.0, 601200.0};      // first epoch, drawn in whole seconds of the week
+};
+
 struct ScenarioOptions {
   std::string name = "scenario";
   std::string source;  // file it was read from ("" when built in code)
@@ -99,6 +131,9 @@ struct ScenarioOptions {
   double acceleration_mps2 = 1.5;    // speed changes of the rig and the vehicles, m/s^2
   double lidar_height_m = 1.95;      // LiDAR optical centre above the ground, metres
   Eigen::Vector3d antenna_in_lidar_m{0.0, 0.0, 0.35};  // antenna phase centre in the LiDAR frame, metres
+  bool rig_car = true;               // --rig_vehicle=car: the sensors are on a car; none: a static tripod
+  double lidar_mount_x_m = 0.0;      // LiDAR ahead of the centre of the car's footprint, metres (0: roof centre;
+                                     // beyond half the car's length: on the front bumper)
 
   // LiDAR (Velodyne HDL-32E model).
   bool lidar = true;                 // write lidar/
@@ -108,6 +143,10 @@ struct ScenarioOptions {
   double lidar_max_range_m = 70.0;   // metres
   double lidar_min_range_m = 1.0;    // closer returns are dropped, metres
   double lidar_noise_m = 0.02;       // 1-sigma range noise, metres
+  bool lidar_distortion = true;      // raw scans: every column cast at its own time (false: frozen at the middle)
+  bool lidar_clockwise = true;       // --lidar_rotation=cw|ccw seen from above (cw: the azimuth atan2(y, x) falls)
+  double lidar_scan_start_azimuth_deg = 180.0;  // azimuth atan2(y, x) where a turn starts, degrees
+  bool lidar_time_field = true;      // raw scans carry the per-point `time` field (false: x y z intensity ring)
 
   // Scene.
   BuildingRowSpec buildings_left, buildings_right;
@@ -116,6 +155,7 @@ struct ScenarioOptions {
   std::vector<PointSpec> pedestrians;
   std::vector<PointSpec> poles;
   Eigen::Vector3d bus_size_m{12.8, 2.5, 4.4};  // Hong Kong double-decker, length x width x height
+  FamilyOptions family;                         // a randomized family instead of this scene (off by default)
 
   // Receiver clock and biases.
   double clock_bias_s = 2.5e-4;           // receiver clock at the first epoch, seconds

@@ -16,7 +16,8 @@ constexpr double kPedestrianHalfSize_m = 0.25;
 constexpr double kPedestrianHeight_m = 1.75;
 constexpr double kPoleRadius_m = 0.12;
 constexpr double kPoleHeight_m = 6.0;
-Eigen::Vector3d kEgoCarSize_m() { return {4.6, 1.8, 1.5}; }  // length, width, height of the rig's car
+constexpr double kTripodHalfSize_m = 0.3;    // a tripod stands on a 0.6 m square
+constexpr double kTrafficStep_s = 0.2;       // overlaps of moving things are checked at this step
 constexpr double kRouteExtension_m = 100.0;  // building rows continue beyond the route ends
 constexpr double kCornerMargin_m = 5.0;      // extra room at a corner for the crossing street
 
@@ -51,48 +52,30 @@ double RayBox(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
   return t0;
 }
 
-double RayCylinder(const Cylinder& cyl, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double min_range,
-                   double max_range) {
-  const double ox = o.x() - cyl.center_en.x(), oy = o.y() - cyl.center_en.y();
-  const double a = d.x() * d.x() + d.y() * d.y();
-  if (a < 1e-12) return kInf;
-  const double b = 2.0 * (ox * d.x() + oy * d.y());
-  const double c = ox * ox + oy * oy - cyl.radius_m * cyl.radius_m;
-  const double disc = b * b - 4.0 * a * c;
-  if (disc < 0.0) return kInf;
-  const double t = (-b - std::sqrt(disc)) / (2.0 * a);
-  if (t <= min_range || t > max_range) return kInf;
-  const double z = o.z() + t * d.z();
-  if (z < 0.0 || z > cyl.z_max_m) return kInf;
-  return t;
-}
-
-// Footprint corners and centre of a box.
-std::vector<Eigen::Vector2d> FootprintPoints(const Box& b) {
-  const Eigen::Vector2d a(std::cos(b.yaw_rad), std::sin(b.yaw_rad));
-  const Eigen::Vector2d n(-a.y(), a.x());
-  std::vector<Eigen::Vector2d> p = {b.center_en};
-  for (int i : {-1, 1}) {
-    for (int j : {-1, 1}) p.push_back(b.center_en + i * b.half_length_m * a + j * b.half_width_m * n);
-  }
-  return p;
-}
-
-bool InsideFootprint(const Box& b, const Eigen::Vector2d& p) {
-  const Eigen::Vector2d a(std::cos(b.yaw_rad), std::sin(b.yaw_rad));
-  const Eigen::Vector2d d = p - b.center_en;
-  const double x = d.dot(a), y = d.x() * -a.y() + d.y() * a.x();
-  return std::abs(x) < b.half_length_m && std::abs(y) < b.half_width_m;
-}
-
+// Separating-axis test of two footprints (rectangles), strict: touching is no overlap.
 bool FootprintsOverlap(const Box& a, const Box& b) {
-  for (const Eigen::Vector2d& p : FootprintPoints(a)) {
-    if (InsideFootprint(b, p)) return true;
+  const Eigen::Vector2d axes[4] = {{std::cos(a.yaw_rad), std::sin(a.yaw_rad)},
+                                   {-std::sin(a.yaw_rad), std::cos(a.yaw_rad)},
+                                   {std::cos(b.yaw_rad), std::sin(b.yaw_rad)},
+                                   {-std::sin(b.yaw_rad), std::cos(b.yaw_rad)}};
+  const Eigen::Vector2d d = b.center_en - a.center_en;
+  for (const Eigen::Vector2d& n : axes) {
+    const double ra = a.half_length_m * std::abs(n.dot(axes[0])) + a.half_width_m * std::abs(n.dot(axes[1]));
+    const double rb = b.half_length_m * std::abs(n.dot(axes[2])) + b.half_width_m * std::abs(n.dot(axes[3]));
+    if (std::abs(n.dot(d)) >= ra + rb) return false;
   }
-  for (const Eigen::Vector2d& p : FootprintPoints(b)) {
-    if (InsideFootprint(a, p)) return true;
-  }
-  return false;
+  return true;
+}
+
+// The footprint of a pole as a box (its bounding square).
+Box PoleBox(const Cylinder& c) {
+  Box b;
+  b.kind = ObjectKind::kPole;
+  b.center_en = c.center_en;
+  b.half_length_m = c.radius_m;
+  b.half_width_m = c.radius_m;
+  b.z_max_m = c.z_max_m;
+  return b;
 }
 
 // Outward unit normal (2D), centre offset along it and half extent along the face.
@@ -121,6 +104,7 @@ const char* ObjectKindName(ObjectKind kind) {
     case ObjectKind::kEgoCar: return "ego_car";
     case ObjectKind::kPedestrian: return "pedestrian";
     case ObjectKind::kPole: return "pole";
+    case ObjectKind::kGround: return "ground";
   }
   return "?";
 }
@@ -129,20 +113,63 @@ const char* ObjectKindName(ObjectKind kind) {
 // Route and motion.
 
 Route::Route(const std::vector<Eigen::Vector2d>& waypoints) : points_(waypoints) {
-  cumulative_.push_back(0.0);
-  for (size_t i = 1; i < points_.size(); ++i) cumulative_.push_back(cumulative_.back() + (points_[i] - points_[i - 1]).norm());
+  if (points_.size() < 2) return;
+  const size_t n = points_.size();
+  // Tangent length of the arc at each waypoint (0 at the ends and where the route goes straight on).
+  std::vector<double> tangent_m(n, 0.0), turn_rad(n, 0.0);
+  for (size_t i = 1; i + 1 < n; ++i) {
+    const Eigen::Vector2d a = points_[i] - points_[i - 1], b = points_[i + 1] - points_[i];
+    const double turn = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+    if (std::abs(turn) < 1e-9) continue;
+    turn_rad[i] = turn;
+    tangent_m[i] = kCornerRadius_m * std::tan(0.5 * std::abs(turn));
+  }
+  for (size_t i = 1; i + 1 < n; ++i) {  // at most half of each adjacent segment
+    const double limit = 0.5 * std::min((points_[i] - points_[i - 1]).norm(), (points_[i + 1] - points_[i]).norm());
+    tangent_m[i] = std::min(tangent_m[i], limit);
+  }
+  double along = 0.0;
+  for (size_t k = 0; k + 1 < n; ++k) {
+    const Eigen::Vector2d dir = (points_[k + 1] - points_[k]).normalized();
+    Piece straight;
+    straight.start_m = along;
+    straight.start = points_[k] + dir * tangent_m[k];
+    straight.dir = dir;
+    straight.length_m = (points_[k + 1] - points_[k]).norm() - tangent_m[k] - tangent_m[k + 1];
+    pieces_.push_back(straight);
+    along += straight.length_m;
+    if (tangent_m[k + 1] > 0.0) {
+      const double radius = tangent_m[k + 1] / std::tan(0.5 * std::abs(turn_rad[k + 1]));
+      Piece arc;
+      arc.start_m = along;
+      arc.start = points_[k + 1] - dir * tangent_m[k + 1];
+      arc.dir = dir;
+      arc.curvature = std::copysign(1.0 / radius, turn_rad[k + 1]);
+      arc.length_m = radius * std::abs(turn_rad[k + 1]);
+      pieces_.push_back(arc);
+      along += arc.length_m;
+    }
+  }
 }
 
 RoutePose Route::At(double s) const {
   RoutePose pose;
-  if (points_.size() < 2) return pose;
+  if (pieces_.empty()) return pose;
   // Beyond the ends the route continues straight (vehicles entering or leaving).
   size_t k = 0;
-  while (k + 2 < points_.size() && s > cumulative_[k + 1]) ++k;
-  const Eigen::Vector2d seg = points_[k + 1] - points_[k];
-  pose.tangent_en = seg.normalized();
+  while (k + 1 < pieces_.size() && s > pieces_[k].start_m + pieces_[k].length_m) ++k;
+  const Piece& p = pieces_[k];  // straight beyond the ends: the first and last pieces are straight
+  const double u = s - p.start_m;
+  if (p.curvature == 0.0) {
+    pose.tangent_en = p.dir;
+    pose.position_en = p.start + u * p.dir;
+  } else {
+    const double phi = u * p.curvature;
+    const Eigen::Vector2d left(-p.dir.y(), p.dir.x());
+    pose.tangent_en = std::cos(phi) * p.dir + std::sin(phi) * left;
+    pose.position_en = p.start + (std::sin(phi) * p.dir + (1.0 - std::cos(phi)) * left) / p.curvature;
+  }
   pose.left_en = Eigen::Vector2d(-pose.tangent_en.y(), pose.tangent_en.x());
-  pose.position_en = points_[k] + pose.tangent_en * (s - cumulative_[k]);
   return pose;
 }
 
@@ -188,41 +215,6 @@ double Motion::SpeedAt(double t) const {
 // ---------------------------------------------------------------------------
 // Ray casting.
 
-std::optional<RayHit> SceneSnapshot::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range,
-                                          double min_range) const {
-  // The nearest surface stops the ray; a surface closer than min_range
-  // gives no return (and hides what is behind it).
-  double best = kInf;
-  RayHit hit;
-  if (d.z() < -1e-9) {
-    const double t = -o.z() / d.z();
-    if (t > 0.0 && t <= max_range) {
-      best = t;
-      hit.kind = ObjectKind::kBuilding;
-      hit.object = -1;  // ground
-    }
-  }
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    const double t = RayBox(boxes[i], o, d, 0.0, std::min(best, max_range));
-    if (t < best) {
-      best = t;
-      hit.kind = boxes[i].kind;
-      hit.object = static_cast<int>(i);
-    }
-  }
-  for (size_t i = 0; i < cylinders.size(); ++i) {
-    const double t = RayCylinder(cylinders[i], o, d, 0.0, std::min(best, max_range));
-    if (t < best) {
-      best = t;
-      hit.kind = cylinders[i].kind;
-      hit.object = static_cast<int>(boxes.size() + i);
-    }
-  }
-  if (!std::isfinite(best) || best <= min_range) return std::nullopt;
-  hit.range_m = best;
-  return hit;
-}
-
 bool SceneSnapshot::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range,
                             const std::vector<ObjectKind>& kinds, int skip_box) const {
   for (size_t i = 0; i < boxes.size(); ++i) {
@@ -231,6 +223,21 @@ bool SceneSnapshot::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
     if (std::isfinite(RayBox(boxes[i], o, d, 0.0, max_range))) return true;
   }
   return false;
+}
+
+int SceneSnapshot::NearestBlocker(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                  const std::vector<ObjectKind>& kinds) const {
+  int best = -1;
+  double best_t = kInf;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    if (std::find(kinds.begin(), kinds.end(), boxes[i].kind) == kinds.end()) continue;
+    const double t = RayBox(boxes[i], o, d, 0.0, kInf);
+    if (t < best_t) {
+      best_t = t;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
 }
 
 // ---------------------------------------------------------------------------
@@ -294,10 +301,12 @@ Scene::Scene(const ScenarioOptions& options) : options_(options), route_(options
   }
   rig_motion_ = Motion(options.rig_along_m, options.rig_speed_mps, options.rig_stops, options.acceleration_mps2,
                        options.duration_s);
-  for (const PointSpec& p : options.pedestrians) {
+  for (size_t i = 0; i < options.pedestrians.size(); ++i) {
+    const PointSpec& p = options.pedestrians[i];
     const RoutePose pose = route_.At(p.along_m);
     Box b;
     b.kind = ObjectKind::kPedestrian;
+    b.id = static_cast<int>(i);
     b.center_en = pose.position_en + p.lateral_m * pose.left_en;
     b.yaw_rad = std::atan2(pose.tangent_en.y(), pose.tangent_en.x()) + 0.5;
     b.half_length_m = kPedestrianHalfSize_m;
@@ -305,9 +314,11 @@ Scene::Scene(const ScenarioOptions& options) : options_(options), route_(options
     b.z_max_m = kPedestrianHeight_m;
     pedestrians_.push_back(b);
   }
-  for (const PointSpec& p : options.poles) {
+  for (size_t i = 0; i < options.poles.size(); ++i) {
+    const PointSpec& p = options.poles[i];
     const RoutePose pose = route_.At(p.along_m);
     Cylinder c;
+    c.id = static_cast<int>(i);
     c.center_en = pose.position_en + p.lateral_m * pose.left_en;
     c.radius_m = kPoleRadius_m;
     c.z_max_m = kPoleHeight_m;
@@ -335,35 +346,101 @@ Box Scene::VehicleBox(const Mover& m, double t_s, int id) const {
   return b;
 }
 
-bool Scene::Dynamic() const {
-  if (rig_motion_.moving()) return true;
+bool Scene::OnRoute(const Mover& m, double t_s) const {
+  const double s = m.motion.AlongAt(t_s);
+  return s >= -0.5 * m.size_m.x() && s <= route_.length_m() + 0.5 * m.size_m.x();
+}
+
+bool Scene::VehiclesMove() const {
   for (const Mover& m : movers_) {
     if (m.motion.moving()) return true;
   }
   return false;
 }
 
+std::optional<Box> Scene::EgoCar(double t_s) const {
+  if (!options_.rig_car) return std::nullopt;
+  const RigState rig = Scene::Rig(t_s);
+  const Eigen::Vector3d car = VehicleSize(VehicleType::kCar, options_);
+  Box ego;
+  ego.kind = ObjectKind::kEgoCar;
+  ego.id = -1;
+  ego.yaw_rad = kPi / 2.0 - rig.heading_rad;
+  ego.center_en = rig.lidar_enu_m.head<2>() - options_.lidar_mount_x_m * rig.R_enu_lidar.col(0).head<2>();
+  ego.half_length_m = 0.5 * car.x();
+  ego.half_width_m = 0.5 * car.y();
+  ego.z_min_m = 0.15;
+  ego.z_max_m = car.z();
+  return ego;
+}
+
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> Scene::EgoBoxInLidar(double margin_m) const {
+  const std::optional<Box> ego = EgoCar(0.0);
+  if (!ego) return std::nullopt;
+  const Eigen::Vector3d half(ego->half_length_m + margin_m, ego->half_width_m + margin_m, 0.0);
+  const Eigen::Vector3d centre(-options_.lidar_mount_x_m, 0.0, 0.0);
+  Eigen::Vector3d lo = centre - half, hi = centre + half;
+  lo.z() = ego->z_min_m - margin_m - options_.lidar_height_m;
+  hi.z() = ego->z_max_m + margin_m - options_.lidar_height_m;
+  return std::make_pair(lo, hi);
+}
+
+Box Scene::RigFootprint(double t_s) const {
+  if (const std::optional<Box> ego = EgoCar(t_s)) return *ego;
+  const RigState rig = Rig(t_s);
+  Box tripod;
+  tripod.kind = ObjectKind::kEgoCar;
+  tripod.id = -1;
+  tripod.center_en = rig.lidar_enu_m.head<2>();
+  tripod.yaw_rad = kPi / 2.0 - rig.heading_rad;
+  tripod.half_length_m = kTripodHalfSize_m;
+  tripod.half_width_m = kTripodHalfSize_m;
+  tripod.z_max_m = options_.lidar_height_m;
+  return tripod;
+}
+
 SceneSnapshot Scene::At(double t_s) const {
   SceneSnapshot snap;
   snap.boxes = buildings_;
   for (size_t i = 0; i < movers_.size(); ++i) {
-    const double s = movers_[i].motion.AlongAt(t_s);
-    if (s < -0.5 * movers_[i].size_m.x() || s > route_.length_m() + 0.5 * movers_[i].size_m.x()) continue;  // off the route
-    snap.boxes.push_back(VehicleBox(movers_[i], t_s, static_cast<int>(i)));
+    if (OnRoute(movers_[i], t_s)) snap.boxes.push_back(VehicleBox(movers_[i], t_s, static_cast<int>(i)));
   }
   snap.boxes.insert(snap.boxes.end(), pedestrians_.begin(), pedestrians_.end());
-  const RigState rig = Rig(t_s);
-  Box ego;
-  ego.kind = ObjectKind::kEgoCar;
-  ego.center_en = rig.lidar_enu_m.head<2>();
-  ego.yaw_rad = kPi / 2.0 - rig.heading_rad;
-  ego.half_length_m = 0.5 * kEgoCarSize_m().x();
-  ego.half_width_m = 0.5 * kEgoCarSize_m().y();
-  ego.z_min_m = 0.15;
-  ego.z_max_m = std::min(kEgoCarSize_m().z(), options_.lidar_height_m - 0.2);
-  snap.boxes.push_back(ego);
+  if (const std::optional<Box> ego = EgoCar(t_s)) snap.boxes.push_back(*ego);
   snap.cylinders = poles_;
   return snap;
+}
+
+SceneSnapshot Scene::StaticPart() const {
+  SceneSnapshot snap;
+  snap.boxes = buildings_;
+  for (size_t i = 0; i < movers_.size(); ++i) {
+    if (!movers_[i].motion.moving() && OnRoute(movers_[i], 0.0)) {
+      snap.boxes.push_back(VehicleBox(movers_[i], 0.0, static_cast<int>(i)));
+    }
+  }
+  snap.boxes.insert(snap.boxes.end(), pedestrians_.begin(), pedestrians_.end());
+  snap.cylinders = poles_;
+  return snap;
+}
+
+void Scene::MovingBoxes(double t_s, std::vector<Box>* boxes) const {
+  boxes->clear();
+  for (size_t i = 0; i < movers_.size(); ++i) {
+    if (movers_[i].motion.moving() && OnRoute(movers_[i], t_s)) {
+      boxes->push_back(VehicleBox(movers_[i], t_s, static_cast<int>(i)));
+    }
+  }
+}
+
+std::vector<VehicleState> Scene::Vehicles(double t_s) const {
+  std::vector<VehicleState> out;
+  for (size_t i = 0; i < movers_.size(); ++i) {
+    if (!OnRoute(movers_[i], t_s)) continue;
+    out.push_back(VehicleState{VehicleBox(movers_[i], t_s, static_cast<int>(i)), movers_[i].spec.type,
+                               movers_[i].motion.SpeedAt(t_s)});
+  }
+  return out;
 }
 
 RigState Scene::Rig(double t_s) const {
@@ -377,19 +454,18 @@ RigState Scene::Rig(double t_s) const {
   rig.heading_rad = std::atan2(pose.tangent_en.x(), pose.tangent_en.y());
   if (rig.heading_rad < 0.0) rig.heading_rad += 2.0 * kPi;
   rig.antenna_enu_m = rig.lidar_enu_m + rig.R_enu_lidar * options_.antenna_in_lidar_m;
+  rig.speed_mps = rig_motion_.SpeedAt(t_s);
   return rig;
 }
 
 std::string Scene::CheckPlacement() const {
   const std::string src = options_.source;
   const auto where = [&](int line) { return src.empty() ? std::string() : src + ":" + std::to_string(line) + ": "; };
-  const SceneSnapshot snap = At(0.0);
-  const Box& ego = snap.boxes.back();
+  const Box rig = RigFootprint(0.0);
+  const std::string rig_name = options_.rig_car ? "the rig's car" : "the rig's tripod";
   const auto inside_building = [&](const Box& b) -> int {
     for (size_t i = 0; i < buildings_.size(); ++i) {
-      for (const Eigen::Vector2d& p : FootprintPoints(b)) {
-        if (InsideFootprint(buildings_[i], p)) return static_cast<int>(i);
-      }
+      if (FootprintsOverlap(buildings_[i], b)) return static_cast<int>(i);
     }
     return -1;
   };
@@ -399,47 +475,75 @@ std::string Scene::CheckPlacement() const {
            " m, north " + Num(b.center_en.y()) + " m, " + Num(2 * b.half_length_m) + " x " + Num(2 * b.half_width_m) +
            " m)";
   };
-  const auto on_route = [&](const Mover& m) {
-    const double s = m.motion.AlongAt(0.0);
-    return s >= 0.0 && s <= route_.length_m();
-  };
   for (const Mover& m : movers_) {
-    if (!on_route(m)) continue;  // enters later
+    if (!OnRoute(m, 0.0)) continue;  // enters later
     const Box b = VehicleBox(m, 0.0, 0);
     const std::string what = std::string("--vehicle=") + VehicleTypeName(m.spec.type) + " at along " +
                              Num(m.spec.along_m) + " m, lateral " + Num(m.spec.lateral_m) + " m";
     const int inside = inside_building(b);
     if (inside >= 0) return where(m.line) + what + ": the " + VehicleTypeName(m.spec.type) + " is inside " + describe(inside);
-    if (FootprintsOverlap(b, ego)) return where(m.line) + what + ": overlaps the rig's car";
-  }
-  for (size_t i = 0; i < movers_.size(); ++i) {
-    for (size_t j = i + 1; j < movers_.size(); ++j) {
-      if (!on_route(movers_[i]) || !on_route(movers_[j])) continue;
-      if (FootprintsOverlap(VehicleBox(movers_[i], 0.0, 0), VehicleBox(movers_[j], 0.0, 0))) {
-        return where(movers_[j].line) + "--vehicle: overlaps the vehicle of line " + std::to_string(movers_[i].line);
-      }
-    }
+    if (FootprintsOverlap(b, rig)) return where(m.line) + what + ": overlaps " + rig_name;
   }
   for (size_t i = 0; i < pedestrians_.size(); ++i) {
     const int inside = inside_building(pedestrians_[i]);
     if (inside >= 0) return where(options_.pedestrians[i].line) + "--pedestrian: inside " + describe(inside);
   }
   for (size_t i = 0; i < poles_.size(); ++i) {
-    for (size_t k = 0; k < buildings_.size(); ++k) {
-      if (InsideFootprint(buildings_[k], poles_[i].center_en)) {
-        return where(options_.poles[i].line) + "--pole: inside " + describe(static_cast<int>(k));
-      }
-    }
+    const int inside = inside_building(PoleBox(poles_[i]));
+    if (inside >= 0) return where(options_.poles[i].line) + "--pole: inside " + describe(inside);
   }
-  const int ego_inside = inside_building(ego);
-  if (ego_inside >= 0) {
-    return options_.Where("rig_lateral_m") + "the rig's car (along " + Num(options_.rig_along_m) + " m, lateral " +
-           Num(options_.rig_lateral_m) + " m) is inside " + describe(ego_inside);
+  const int rig_inside = inside_building(rig);
+  if (rig_inside >= 0) {
+    return options_.Where("rig_lateral_m") + rig_name + " (along " + Num(options_.rig_along_m) + " m, lateral " +
+           Num(options_.rig_lateral_m) + " m) is inside " + describe(rig_inside);
   }
   const double last = rig_motion_.AlongAt(options_.duration_s);
   if (options_.rig_along_m < 0.0 || last > route_.length_m()) {
     return options_.Where("rig_speed_mps") + "the rig leaves the route (it is at along " + Num(last) +
            " m after duration_s, the route is " + Num(route_.length_m()) + " m long)";
+  }
+  return CheckTraffic();
+}
+
+std::string Scene::CheckTraffic() const {
+  const std::string src = options_.source;
+  const auto where = [&](int line) { return src.empty() ? std::string() : src + ":" + std::to_string(line) + ": "; };
+  const std::string rig_name = options_.rig_car ? "the rig's car" : "the rig's tripod";
+  const auto what = [&](const Mover& m) {
+    return std::string("--vehicle=") + VehicleTypeName(m.spec.type) + " at along " + Num(m.spec.along_m) +
+           " m, lateral " + Num(m.spec.lateral_m) + " m";
+  };
+  const auto at = [](double t) { return " at t = " + Num(t) + " s"; };
+  std::vector<Box> obstacles = pedestrians_;  // what a vehicle must not drive through
+  for (const Cylinder& c : poles_) obstacles.push_back(PoleBox(c));
+  const int steps = static_cast<int>(std::floor(options_.duration_s / kTrafficStep_s + 1e-9));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k * kTrafficStep_s;
+    const Box rig = RigFootprint(t);
+    std::vector<std::pair<const Mover*, Box>> on;
+    for (const Mover& m : movers_) {
+      if (OnRoute(m, t)) on.emplace_back(&m, VehicleBox(m, t, 0));
+    }
+    for (size_t i = 0; i < on.size(); ++i) {
+      const Mover& m = *on[i].first;
+      if (FootprintsOverlap(on[i].second, rig)) return where(m.line) + what(m) + ": overlaps " + rig_name + at(t);
+      for (size_t j = 0; j < i; ++j) {
+        if (FootprintsOverlap(on[i].second, on[j].second)) {
+          return where(m.line) + what(m) + ": overlaps the vehicle of line " + std::to_string(on[j].first->line) + at(t);
+        }
+      }
+      for (const Box& o : obstacles) {
+        if (FootprintsOverlap(on[i].second, o)) {
+          return where(m.line) + what(m) + ": runs into the " + ObjectKindName(o.kind) + " " + std::to_string(o.id) + at(t);
+        }
+      }
+    }
+    for (const Box& o : obstacles) {
+      if (FootprintsOverlap(rig, o)) {
+        return options_.Where("rig_lateral_m") + rig_name + " overlaps the " + ObjectKindName(o.kind) + " " +
+               std::to_string(o.id) + at(t);
+      }
+    }
   }
   return "";
 }

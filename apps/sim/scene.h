@@ -5,6 +5,7 @@
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -13,13 +14,14 @@
 
 namespace skygraph::sim {
 
-enum class ObjectKind { kBuilding, kBus, kCar, kVan, kTruck, kEgoCar, kPedestrian, kPole };
+enum class ObjectKind { kBuilding, kBus, kCar, kVan, kTruck, kEgoCar, kPedestrian, kPole, kGround };
 const char* ObjectKindName(ObjectKind kind);
 
 // A box whose edges are vertical or horizontal, rotated about the vertical by yaw.
 struct Box {
   ObjectKind kind = ObjectKind::kBuilding;
-  int id = 0;
+  int id = 0;  // buildings: block number; vehicles: order of the --vehicle flags (0-based); pedestrians: their
+               // order; the rig's car: -1
   Eigen::Vector2d center_en = Eigen::Vector2d::Zero();  // ENU east, north of the footprint centre, metres
   double yaw_rad = 0.0;      // direction of the length axis, counter-clockwise from east
   double half_length_m = 1.0;
@@ -31,7 +33,7 @@ struct Box {
 
 struct Cylinder {  // a vertical cylinder (pole)
   ObjectKind kind = ObjectKind::kPole;
-  int id = 0;
+  int id = 0;  // order of the --pole flags
   Eigen::Vector2d center_en = Eigen::Vector2d::Zero();
   double radius_m = 0.1;
   double z_max_m = 6.0;
@@ -44,20 +46,32 @@ struct RoutePose {
   Eigen::Vector2d left_en = Eigen::Vector2d(0.0, 1.0);     // unit, to the left
 };
 
+// The centre line of the street: the waypoints joined by straight pieces,
+// every corner rounded by a circular arc of kCornerRadius_m (shorter where
+// the segments are too short), so that everything moving along it turns
+// smoothly instead of jumping sideways at a corner.
+inline constexpr double kCornerRadius_m = 12.0;
+
 class Route {
  public:
   explicit Route(const std::vector<Eigen::Vector2d>& waypoints);
-  double length_m() const { return cumulative_.empty() ? 0.0 : cumulative_.back(); }
-  // Pose at distance s; before the start and after the end the route
-  // continues straight along its first and last segment.
+  double length_m() const { return pieces_.empty() ? 0.0 : pieces_.back().start_m + pieces_.back().length_m; }
+  // Pose at distance s along the centre line; before the start and after the
+  // end the route continues straight along its first and last segment.
   RoutePose At(double along_m) const;
   int NumSegments() const { return static_cast<int>(points_.size()) - 1; }
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
-  double SegmentStart(int k) const { return cumulative_[k]; }
 
  private:
+  struct Piece {
+    double start_m = 0.0;   // along the route
+    double length_m = 0.0;
+    Eigen::Vector2d start = Eigen::Vector2d::Zero();
+    Eigen::Vector2d dir = Eigen::Vector2d(1.0, 0.0);  // unit tangent at the start
+    double curvature = 0.0;                            // 1/m, positive to the left; 0: straight
+  };
   std::vector<Eigen::Vector2d> points_;
-  std::vector<double> cumulative_;
+  std::vector<Piece> pieces_;
 };
 
 // Distance travelled along the route as a function of time, for a cruise
@@ -85,26 +99,27 @@ struct RigState {
   Eigen::Matrix3d R_enu_lidar = Eigen::Matrix3d::Identity();  // maps LiDAR (x fwd, y left, z up) into ENU
   double heading_rad = 0.0;  // clockwise from north
   Eigen::Vector3d antenna_enu_m = Eigen::Vector3d::Zero();
+  double speed_mps = 0.0;    // along the route
 };
 
-struct RayHit {
-  double range_m = 0.0;
-  ObjectKind kind = ObjectKind::kBuilding;
-  int object = -1;  // index into boxes (or cylinders + boxes.size())
+// A vehicle of the scenario (not the rig's car) at one instant.
+struct VehicleState {
+  Box box;                   // box.id: the vehicle's id (order of the --vehicle flags)
+  VehicleType type = VehicleType::kCar;
+  double speed_mps = 0.0;    // along the route (negative: oncoming)
 };
 
 // A snapshot of the scene at one time.
 struct SceneSnapshot {
   std::vector<Box> boxes;          // buildings first, then vehicles, pedestrians, the ego car
   std::vector<Cylinder> cylinders;
-  // Nearest intersection of the ray origin + r dir (r in (min_range, max_range]),
-  // the ground plane up = 0 included. dir is a unit ENU vector.
-  std::optional<RayHit> Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
-                             double min_range_m = 0.0) const;
   // True when the ray (to infinity, or up to max_range) hits a box of the
   // given kind (any kind when kinds is empty). skip_box is not tested.
   bool Blocked(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
                const std::vector<ObjectKind>& kinds = {}, int skip_box = -1) const;
+  // Index in boxes of the nearest box of the given kinds that the ray (to
+  // infinity) enters, -1 when none.
+  int NearestBlocker(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const std::vector<ObjectKind>& kinds) const;
 };
 
 // The reflected path of a signal from direction u (unit ENU, towards the
@@ -126,9 +141,28 @@ class Scene {
   SceneSnapshot At(double t_s) const;
   RigState Rig(double t_s) const;
   const Route& route() const { return route_; }
-  bool Dynamic() const;  // anything (rig or vehicle) moves
-  // Placement errors: objects inside buildings or overlapping the rig's car
-  // at t = 0, the rig leaving the route. "" when fine.
+  bool Dynamic() const { return RigMoves() || VehiclesMove(); }  // anything (rig or vehicle) moves
+  bool RigMoves() const { return rig_motion_.moving(); }
+  bool VehiclesMove() const;
+
+  // For the LiDAR: what never moves (buildings, parked vehicles, pedestrians,
+  // poles), and the moving vehicles on the route at t; the rig's own car is
+  // not in either (it moves with the sensor: EgoCar).
+  SceneSnapshot StaticPart() const;
+  void MovingBoxes(double t_s, std::vector<Box>* boxes) const;
+  // The vehicles on the route at t (ids as in the boxes).
+  std::vector<VehicleState> Vehicles(double t_s) const;
+  int NumVehicles() const { return static_cast<int>(movers_.size()); }
+  // The rig's car at t (none for a tripod, --rig_vehicle=none).
+  std::optional<Box> EgoCar(double t_s) const;
+  // The rig's car in the LiDAR frame (x forward, y left, z up), grown by
+  // margin_m on every side: min and max corners, metres. None for a tripod.
+  std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> EgoBoxInLidar(double margin_m) const;
+
+  // Placement errors: objects inside buildings or overlapping the rig at
+  // t = 0, the rig leaving the route, and over the whole duration (every
+  // 0.2 s) a vehicle overlapping another vehicle, the rig, a pedestrian or a
+  // pole. "" when fine.
   std::string CheckPlacement() const;
   // Shortest valid reflection of a signal from direction u_enu: the specular
   // point lies on a reflective face, and both legs are free of other objects.
@@ -147,6 +181,10 @@ class Scene {
     int line = 0;
   };
   Box VehicleBox(const Mover& m, double t_s, int id) const;
+  bool OnRoute(const Mover& m, double t_s) const;
+  // The ground the rig occupies: its car, or a 0.6 m square under a tripod.
+  Box RigFootprint(double t_s) const;
+  std::string CheckTraffic() const;
   const ScenarioOptions options_;
   Route route_;
   std::vector<Box> buildings_;

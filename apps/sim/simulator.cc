@@ -22,6 +22,7 @@
 #include "core/rinex_nav.h"
 #include "core/rinex_writer.h"
 #include "core/file_util.h"
+#include "perception/scan_io.h"
 
 namespace skygraph::sim {
 namespace {
@@ -29,6 +30,8 @@ namespace {
 constexpr double kGpsChip_m = kSpeedOfLight_mps / 1.023e6;  // GPS C/A, Galileo E1 (BOC(1,1) at 1.023 Mcps)
 constexpr double kBdsChip_m = kSpeedOfLight_mps / 2.046e6;  // BeiDou B1I
 constexpr double kDopplerStep_s = 0.05;                       // half-step of the numerical range rate
+constexpr double kEgoBoxMargin_m = 0.1;                       // rig.flags' ego box: the car grown by this
+constexpr double kMovingSpeed_mps = 0.05;                     // objects.csv: faster than this is moving
 
 // A CSV file of the log with its header line.
 Result<std::unique_ptr<OutputFile>> OpenCsv(const std::string& path, const char* header) {
@@ -111,6 +114,93 @@ struct SatConstants {
   double ambiguity_cycles = 0.0;
 };
 
+// rig.flags (docs/log_format.md "rig.flags: what our tools add"): the
+// antenna and the heading at the start, the LiDAR model and mount, the car's
+// own footprint (none for a tripod), and the turn of a raw scan.
+Status WriteRigFlags(const ScenarioOptions& o, const Scene& scene, const std::string& path) {
+  auto f = OutputFile::Open(path);
+  if (!f.ok()) return f.status();
+  std::FILE* out = f.value()->get();
+  std::fprintf(out, "# rig of the simulated log (skygraph_simulate, scenario %s)\n", o.name.c_str());
+  std::fprintf(out, "--antenna_in_lidar_m=%.4f,%.4f,%.4f\n", o.antenna_in_lidar_m.x(), o.antenna_in_lidar_m.y(),
+               o.antenna_in_lidar_m.z());
+  std::fprintf(out, "--static_heading_deg=%.4f\n", scene.Rig(0.0).heading_rad * kRadToDeg);
+  std::fprintf(out, "--lidar_model=HDL-32E\n");
+  std::fprintf(out, "--lidar_height_m=%.3f\n", o.lidar_height_m);
+  if (const auto ego = scene.EgoBoxInLidar(kEgoBoxMargin_m)) {
+    std::fprintf(out, "--ego_box_m=%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", ego->first.x(), ego->first.y(), ego->first.z(),
+                 ego->second.x(), ego->second.y(), ego->second.z());
+  }
+  std::fprintf(out, "--lidar_rate_hz=%g\n", o.lidar_rate_hz);
+  if (o.lidar_distortion) {  // raw scans: the turn gives each point's time (docs/log_format.md)
+    std::fprintf(out, "--lidar_rotation=%s\n", o.lidar_clockwise ? "cw" : "ccw");
+    std::fprintf(out, "--lidar_scan_start_azimuth_deg=%g\n", o.lidar_scan_start_azimuth_deg);
+  }
+  return f.value()->Close();
+}
+
+// One row of sim/objects.csv: a vehicle at a scan's time (the middle of the
+// turn), in the LiDAR frame of that time (docs/simulator.md).
+struct ObjectTruth {
+  int id = 0;
+  VehicleType type = VehicleType::kCar;
+  Eigen::Vector3d center_lidar_m = Eigen::Vector3d::Zero();
+  double yaw_lidar_rad = 0.0;  // of the length axis, in (-pi/2, pi/2]
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // length, width, height of the body (ground clearance excluded)
+  int visible_points = 0;
+  double distance_m = 0.0;     // sensor to the nearest point of the footprint, horizontal
+  bool moving = false;
+  double occluded_fraction = 0.0;
+  bool end_on = false;
+};
+
+// Horizontal angle at p between the directions to a and b, radians.
+double AngleBetween(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d u = a - p, v = b - p;
+  return std::atan2(std::abs(u.x() * v.y() - u.y() * v.x()), u.dot(v));
+}
+
+std::vector<ObjectTruth> VehiclesInScan(const Scene& scene, const RigState& rig, const LidarReturns& returns,
+                                        double t_s, double max_range_m) {
+  std::vector<ObjectTruth> out;
+  const double lidar_yaw = std::atan2(rig.R_enu_lidar(1, 0), rig.R_enu_lidar(0, 0));
+  for (const VehicleState& v : scene.Vehicles(t_s)) {
+    const Box& b = v.box;
+    // The sensor in the vehicle's frame (a along its length, l across).
+    const Eigen::Vector2d d = rig.lidar_enu_m.head<2>() - b.center_en;
+    const double a = std::cos(b.yaw_rad) * d.x() + std::sin(b.yaw_rad) * d.y();
+    const double l = -std::sin(b.yaw_rad) * d.x() + std::cos(b.yaw_rad) * d.y();
+    ObjectTruth t;
+    t.distance_m = std::hypot(std::max(std::abs(a) - b.half_length_m, 0.0), std::max(std::abs(l) - b.half_width_m, 0.0));
+    if (t.distance_m > max_range_m) continue;
+    t.id = b.id;
+    t.type = v.type;
+    const Eigen::Vector3d c_enu(b.center_en.x(), b.center_en.y(), 0.5 * (b.z_min_m + b.z_max_m));
+    t.center_lidar_m = rig.R_enu_lidar.transpose() * (c_enu - rig.lidar_enu_m);
+    t.yaw_lidar_rad = std::remainder(b.yaw_rad - lidar_yaw, kPi);
+    if (t.yaw_lidar_rad <= -kPi / 2.0) t.yaw_lidar_rad += kPi;
+    t.size_m = Eigen::Vector3d(2.0 * b.half_length_m, 2.0 * b.half_width_m, b.z_max_m - b.z_min_m);
+    t.visible_points = returns.vehicle_points[b.id];
+    t.moving = std::abs(v.speed_mps) > kMovingSpeed_mps;
+    const int silhouette = returns.vehicle_silhouette[b.id];
+    t.occluded_fraction = silhouette > 0 ? static_cast<double>(silhouette - t.visible_points) / silhouette : 0.0;
+    // End-on: the sensor is beyond an end face (|a| > L/2) and that end face
+    // spans a wider horizontal angle than the side face it can also see
+    // (none when |l| <= W/2).
+    if (std::abs(a) > b.half_length_m) {
+      const Eigen::Vector2d p(a, l);
+      const double ae = std::copysign(b.half_length_m, a), ls = std::copysign(b.half_width_m, l);
+      const double end = AngleBetween(p, {ae, -b.half_width_m}, {ae, b.half_width_m});
+      const double side = std::abs(l) > b.half_width_m
+                              ? AngleBetween(p, {-b.half_length_m, ls}, {b.half_length_m, ls})
+                              : 0.0;
+      t.end_on = end > side;
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
 std::string Fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
 std::string Fmt(const char* format, ...) {
   char buffer[512];
@@ -136,6 +226,9 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
   const auto t_start = Clock::now();
   const std::string invalid = o.Validate();
   if (!invalid.empty()) return Result<SimulationReport>::Error(invalid);
+  if (o.family.enabled) {
+    return Result<SimulationReport>::Error(o.Where("family") + "--family: the scene family is not drawn yet");
+  }
   for (const char* sub : {"", "/gnss", "/lidar", "/sim"}) {
     if (!MakeDirs(out_dir + sub)) {
       return Result<SimulationReport>::Error(out_dir + sub + ": cannot create the directory");
@@ -240,7 +333,7 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
   auto blocked_csv = OpenCsv(out_dir + "/blocked.csv", "gps_week,gps_tow_s,sat");
   auto signals_csv = OpenCsv(out_dir + "/sim/signals.csv",
                                    "gps_week,gps_tow_s,sat,azimuth_deg,elevation_deg,state,blocker,reflector,excess_m,"
-                                   "code_error_m,cn0_dbhz,pseudorange_error_m");
+                                   "code_error_m,cn0_dbhz,pseudorange_error_m,blocker_id");
   std::unique_ptr<OutputFile> index_csv;
   if (o.lidar) {
     auto idx = OpenCsv(out_dir + "/lidar/index.csv", "gps_week,gps_tow_s,file");
@@ -250,20 +343,14 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
   for (auto* r : {&truth_csv, &pose_csv, &blocked_csv, &signals_csv}) {
     if (!r->ok()) return r->status();
   }
+  st = WriteRigFlags(o, scene, out_dir + "/rig.flags");
+  if (!st.ok()) return st;
   {
-    std::FILE* f = std::fopen((out_dir + "/rig.flags").c_str(), "w");
-    if (f == nullptr) return Result<SimulationReport>::Error(out_dir + "/rig.flags: cannot write");
-    std::fprintf(f, "# rig of the simulated log (skygraph_simulate, scenario %s)\n", o.name.c_str());
-    std::fprintf(f, "--antenna_in_lidar_m=%.4f,%.4f,%.4f\n", o.antenna_in_lidar_m.x(), o.antenna_in_lidar_m.y(),
-                 o.antenna_in_lidar_m.z());
-    std::fprintf(f, "--static_heading_deg=%.4f\n", scene.Rig(0.0).heading_rad * kRadToDeg);
-    std::fprintf(f, "--lidar_model=HDL-32E\n");
-    std::fprintf(f, "--lidar_height_m=%.3f\n", o.lidar_height_m);
-    std::fclose(f);
-    f = std::fopen((out_dir + "/sim/scenario.flags").c_str(), "w");
-    if (f == nullptr) return Result<SimulationReport>::Error(out_dir + "/sim/scenario.flags: cannot write");
-    std::fprintf(f, "# effective settings of the simulation\n%s", o.ToFlags().c_str());
-    std::fclose(f);
+    auto f = OutputFile::Open(out_dir + "/sim/scenario.flags");
+    if (!f.ok()) return f.status();
+    std::fprintf(f.value()->get(), "# effective settings of the simulation\n%s", o.ToFlags().c_str());
+    st = f.value()->Close();
+    if (!st.ok()) return st;
   }
 
   SimulationReport report;
@@ -316,6 +403,15 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
       std::string reflector = "";
       const char* state = "los";
       const char* blocker = by_bus ? "bus" : (by_building ? "building" : (by_vehicle ? "vehicle" : ""));
+      // The id of the nearest box of the blocking kind (a bus: its vehicle id, as in sim/objects.csv).
+      int blocker_id = -1;
+      if (blocked) {
+        const std::vector<ObjectKind> kinds =
+            by_bus ? std::vector<ObjectKind>{ObjectKind::kBus}
+                   : (by_building ? std::vector<ObjectKind>{ObjectKind::kBuilding}
+                                  : std::vector<ObjectKind>{ObjectKind::kCar, ObjectKind::kVan, ObjectKind::kTruck});
+        blocker_id = snap.boxes[snap.NearestBlocker(ant_enu, u_enu, kinds)].id;
+      }
       std::optional<Reflection> refl;
       if (blocked || azel.elevation_rad < o.multipath_max_elevation_deg * kDegToRad) {
         refl = scene.FindReflection(snap, ant_enu, u_enu);
@@ -333,8 +429,9 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
       if (blocked) {
         if (!refl) {
           ++report.absent;
-          std::fprintf(signals_csv.value()->get(), "%d,%.3f,%s,%.3f,%.3f,absent,%s,,,,,\n", tag.week(), tag.tow_s(),
-                       sat.ToString().c_str(), azel.azimuth_rad * kRadToDeg, azel.elevation_rad * kRadToDeg, blocker);
+          std::fprintf(signals_csv.value()->get(), "%d,%.3f,%s,%.3f,%.3f,absent,%s,,,,,,%d\n", tag.week(), tag.tow_s(),
+                       sat.ToString().c_str(), azel.azimuth_rad * kRadToDeg, azel.elevation_rad * kRadToDeg, blocker,
+                       blocker_id);
           continue;
         }
         // NLOS (Hsu 2018): only the reflected signal arrives; the code and
@@ -365,9 +462,10 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
       cn0 += noise_rng.Normal(o.cn0_noise_dbhz);
       if (cn0 < o.tracking_threshold_dbhz) {
         ++report.absent;
-        std::fprintf(signals_csv.value()->get(), "%d,%.3f,%s,%.3f,%.3f,absent_weak,%s,%s,%.3f,,%.2f,\n", tag.week(),
+        std::fprintf(signals_csv.value()->get(), "%d,%.3f,%s,%.3f,%.3f,absent_weak,%s,%s,%.3f,,%.2f,,%s\n", tag.week(),
                      tag.tow_s(), sat.ToString().c_str(), azel.azimuth_rad * kRadToDeg,
-                     azel.elevation_rad * kRadToDeg, blocker, reflector.c_str(), excess_m, cn0);
+                     azel.elevation_rad * kRadToDeg, blocker, reflector.c_str(), excess_m, cn0,
+                     blocked ? std::to_string(blocker_id).c_str() : "");
         continue;
       }
 
@@ -422,11 +520,12 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
       }
       if (blocked) report.max_nlos_excess_m = std::max(report.max_nlos_excess_m, excess_m);
       if (by_bus) std::fprintf(blocked_csv.value()->get(), "%d,%.3f,%s\n", tag.week(), tag.tow_s(), sat.ToString().c_str());
-      std::fprintf(signals_csv.value()->get(), "%d,%.3f,%s,%.3f,%.3f,%s,%s,%s,%.3f,%.3f,%.2f,%.3f\n", tag.week(),
+      std::fprintf(signals_csv.value()->get(), "%d,%.3f,%s,%.3f,%.3f,%s,%s,%s,%.3f,%.3f,%.2f,%.3f,%s\n", tag.week(),
                    tag.tow_s(), sat.ToString().c_str(), azel.azimuth_rad * kRadToDeg, azel.elevation_rad * kRadToDeg,
                    state, blocker, reflector.c_str(), excess_m, code_error_m, obs.cn0_dbhz,
                    code_error_m + code_noise + sc.sisre_m + (iono_scale - 1.0) * iono_m +
-                       (tropo_m - SaastamoinenDelay(llh, azel.elevation_rad)));
+                       (tropo_m - SaastamoinenDelay(llh, azel.elevation_rad)),
+                   blocked ? std::to_string(blocker_id).c_str() : "");
     }
     obs_writer.value()->Write(epoch);
     ++report.epochs;
@@ -440,26 +539,38 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
     clock_drift_sps += clock_rng.Normal(o.clock_drift_noise_sps * std::sqrt(dt));
   }
 
-  // LiDAR scans (GPST times, the middle of each turn), every keep_every-th written.
+  // LiDAR scans (GPST times, the middle of each turn), every keep_every-th
+  // written, and the truth of the vehicles in each (sim/objects.csv).
   if (o.lidar) {
-    LidarOptions lo;
-    lo.azimuth_step_deg = o.lidar_azimuth_step_deg;
-    lo.max_range_m = o.lidar_max_range_m;
-    lo.min_range_m = o.lidar_min_range_m;
-    lo.noise_m = o.lidar_noise_m;
+    const LidarOptions lo = LidarOptionsOf(o);
+    LidarScanner scanner(scene, lo);
+    auto objects_csv = OpenCsv(out_dir + "/sim/objects.csv",
+                               "scan_file,gps_week,gps_tow_s,object_id,kind,cx_m,cy_m,cz_m,yaw_rad,length_m,width_m,"
+                               "height_m,visible_points,distance_m,moving,occluded_fraction,end_on");
+    if (!objects_csv.ok()) return objects_csv.status();
+    const bool with_time = o.lidar_distortion && o.lidar_time_field;
     const int num_scans = static_cast<int>(std::floor(o.duration_s * o.lidar_rate_hz + 1e-9));
-    std::optional<LidarReturns> cached;
     for (int j = 0; j < num_scans; j += o.lidar_keep_every) {
       const double t_rel = j / o.lidar_rate_hz;
       const GpsTime t = start + t_rel;
-      if (!cached || scene.Dynamic()) cached = CastHdl32(scene.At(t_rel), scene.Rig(t_rel), lo);
+      const LidarReturns& returns = scanner.Scan(t_rel);
       const std::string file = Fmt("%06d.pcd", j);
-      st = WritePcdBinary(out_dir + "/lidar/" + file, NoisyPoints(*cached, lo.noise_m, &lidar_rng));
+      st = perception::WritePcdBinary(out_dir + "/lidar/" + file, NoisyScan(returns, lo.noise_m, with_time, &lidar_rng));
       if (!st.ok()) return st;
       std::fprintf(index_csv->get(), "%d,%.3f,%s\n", t.week(), t.tow_s(), file.c_str());
+      const RigState rig = scene.Rig(t_rel);
+      for (const ObjectTruth& v : VehiclesInScan(scene, rig, returns, t_rel, o.lidar_max_range_m)) {
+        std::fprintf(objects_csv.value()->get(), "%s,%d,%.3f,%d,%s,%.3f,%.3f,%.3f,%.5f,%.2f,%.2f,%.2f,%d,%.3f,%d,%.4f,%d\n",
+                     file.c_str(), t.week(), t.tow_s(), v.id, VehicleTypeName(v.type), v.center_lidar_m.x(),
+                     v.center_lidar_m.y(), v.center_lidar_m.z(), v.yaw_lidar_rad, v.size_m.x(), v.size_m.y(),
+                     v.size_m.z(), v.visible_points, v.distance_m, v.moving ? 1 : 0, v.occluded_fraction,
+                     v.end_on ? 1 : 0);
+      }
       ++report.scans;
     }
     st = index_csv->Close();
+    if (!st.ok()) return st;
+    st = objects_csv.value()->Close();
     if (!st.ok()) return st;
   }
   for (auto* r : {&truth_csv, &pose_csv, &blocked_csv, &signals_csv}) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "apps/sim/lidar.h"
 #include "apps/sim/scene.h"
 
 namespace skygraph::sim {
@@ -167,13 +168,27 @@ TEST(Scene, BusBesideTheRigBlocksTheSkyOnItsSide) {
   const auto r = scene.FindReflection(snap, rig.antenna_enu_m, dir(0.0, 40.0));
   ASSERT_TRUE(r.has_value());
   EXPECT_NEAR(r->excess_m, 2.0 * 17.3 * std::cos(40.0 * M_PI / 180.0), 1e-6);
-  // The LiDAR sees the ground 1.95 m below it past the bonnet of its car,
-  // and its own car's roof (no return: closer than the minimum range) right below.
-  const double s10 = std::sin(10.0 * M_PI / 180.0), c10 = std::cos(10.0 * M_PI / 180.0);
-  const auto hit = snap.Cast(rig.lidar_enu_m, Eigen::Vector3d(c10, 0.0, -s10), 70.0, 1.0);
-  ASSERT_TRUE(hit.has_value());
-  EXPECT_NEAR(hit->range_m, 1.95 / s10, 1e-9);
-  EXPECT_FALSE(snap.Cast(rig.lidar_enu_m, Eigen::Vector3d(0.6, 0.0, -0.8), 70.0, 1.0).has_value());
+  // Straight ahead the LiDAR sees the ground 1.95 m below it past the bonnet
+  // of its car with the beam at -10.67 deg, and its own car's roof (no
+  // return: closer than the minimum range) with the lowest beam.
+  LidarOptions lo = LidarOptionsOf(o.value());
+  lo.scan_start_azimuth_deg = 0.0;  // column 0 looks straight ahead
+  LidarScanner scanner(scene, lo);
+  const LidarReturns& scan = scanner.Scan(0.0);
+  const Eigen::Vector3f ahead_15(std::cos(Hdl32BeamElevation_rad(15)), 0.0f, std::sin(Hdl32BeamElevation_rad(15)));
+  const Eigen::Vector3f ahead_0(std::cos(Hdl32BeamElevation_rad(0)), 0.0f, std::sin(Hdl32BeamElevation_rad(0)));
+  int found_15 = 0, found_0 = 0;
+  for (size_t i = 0; i < scan.range_m.size(); ++i) {
+    if ((scan.dir_lidar[i] - ahead_15).norm() < 1e-5) {
+      ++found_15;
+      EXPECT_NEAR(scan.range_m[i], 1.95 / -std::sin(Hdl32BeamElevation_rad(15)), 1e-4);
+      EXPECT_EQ(scan.kind[i], ObjectKind::kGround);
+      EXPECT_EQ(scan.ring[i], 15);
+    }
+    found_0 += (scan.dir_lidar[i] - ahead_0).norm() < 1e-5;
+  }
+  EXPECT_EQ(found_15, 1);
+  EXPECT_EQ(found_0, 0);
 }
 
 }  // namespace

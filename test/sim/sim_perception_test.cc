@@ -3,15 +3,16 @@
 // scenario; while driving: every scan with the bus beside the car, and at
 // least 95 % of all such scans, end-on views included),
 // BusDetector (default options) finds a bus whose extended box is where the
-// simulated bus is. The PCD files are read back with perception's reader.
+// simulated bus is (sim/objects.csv: its centre and visible points). The
+// PCD files are read back with perception's reader.
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
-#include "apps/sim/lidar.h"
-#include "apps/sim/scene.h"
 #include "apps/sim/simulator.h"
 #include "perception/bus_detector.h"
 #include "perception/scan_io.h"
@@ -27,6 +28,30 @@ struct Outcome {
   int false_buses = 0;
 };
 
+// The rows of sim/objects.csv (the simulator's truth per scan), by scan file.
+struct TrueVehicle {
+  std::string kind;
+  Eigen::Vector2d center_lidar_m;
+  int visible_points = 0;
+};
+std::map<std::string, std::vector<TrueVehicle>> ReadObjects(const std::string& path) {
+  std::map<std::string, std::vector<TrueVehicle>> out;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("scan_file,gps_week,gps_tow_s,object_id,kind,cx_m,cy_m", 0), 0u) << line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string item;
+    while (std::getline(ss, item, ',')) f.push_back(item);
+    EXPECT_EQ(f.size(), 17u) << line;
+    if (f.size() != 17u) continue;
+    out[f[0]].push_back(TrueVehicle{f[4], Eigen::Vector2d(std::stod(f[5]), std::stod(f[6])), std::stoi(f[12])});
+  }
+  return out;
+}
+
 Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const std::string& dir, bool side_only) {
   auto o = ReadScenarioFile(std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/" + scenario);
   EXPECT_TRUE(o.ok()) << o.message();
@@ -34,44 +59,33 @@ Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const 
   options.duration_s = duration_s;
   auto report = SimulateLog(options, dir);
   EXPECT_TRUE(report.ok()) << report.message();
-  const Scene scene(options);
-  LidarOptions lo;
-  lo.azimuth_step_deg = options.lidar_azimuth_step_deg;
-  lo.max_range_m = options.lidar_max_range_m;
-  lo.min_range_m = options.lidar_min_range_m;
+  const auto objects = ReadObjects(dir + "/sim/objects.csv");
   perception::BusDetector detector{perception::DetectorOptions()};
   Outcome out;
   const int num_scans = static_cast<int>(std::floor(options.duration_s * options.lidar_rate_hz + 1e-9));
   for (int j = 0; j < num_scans; j += options.lidar_keep_every) {
-    const double t = j / options.lidar_rate_hz;
-    const SceneSnapshot snap = scene.At(t);
-    const RigState rig = scene.Rig(t);
-    const LidarReturns truth = CastHdl32(snap, rig, lo);
     char name[32];
-    std::snprintf(name, sizeof(name), "/lidar/%06d.pcd", j);
-    auto scan = perception::ReadScan(dir + name);
+    std::snprintf(name, sizeof(name), "%06d.pcd", j);
+    auto scan = perception::ReadScan(dir + "/lidar/" + name);
     EXPECT_TRUE(scan.ok()) << scan.message();
     if (!scan.ok()) continue;
-    EXPECT_EQ(scan->points.size(), truth.range_m.size());
     const perception::DetectionResult result = detector.Detect(scan->points);
-    // Visible points of each bus (by snapshot box index).
-    std::map<int, int> bus_points;
-    for (size_t i = 0; i < truth.kind.size(); ++i) {
-      if (truth.kind[i] == ObjectKind::kBus) ++bus_points[truth.object[i]];
-    }
+    const auto it = objects.find(name);
+    const std::vector<TrueVehicle> none;
+    const std::vector<TrueVehicle>& truth = it == objects.end() ? none : it->second;
     std::vector<Eigen::Vector2d> true_centres;
-    for (const auto& [box, n] : bus_points) {
-      const Eigen::Vector3d c_enu(snap.boxes[box].center_en.x(), snap.boxes[box].center_en.y(), 0.0);
-      const Eigen::Vector3d c_lidar = rig.R_enu_lidar.transpose() * (c_enu - rig.lidar_enu_m);
-      true_centres.push_back(c_lidar.head<2>());
-      if (n < 500) continue;
+    for (const TrueVehicle& v : truth) {
+      if (v.kind != "bus") continue;
+      const Eigen::Vector2d c_lidar = v.center_lidar_m;
+      true_centres.push_back(c_lidar);
+      if (v.visible_points < 500) continue;
       ++out.scans_with_visible_bus;
       bool found = false;
       std::string nearest;  // the cluster nearest to the bus, for the message
       double nearest_m = 1e9;
       for (const perception::Detection& d : result.detections) {
-        if (d.bus && (d.extended.center_m.head<2>() - c_lidar.head<2>()).norm() < 2.0) found = true;
-        const double dist = (d.box.center_m.head<2>() - c_lidar.head<2>()).norm();
+        if (d.bus && (d.extended.center_m.head<2>() - c_lidar).norm() < 2.0) found = true;
+        const double dist = (d.box.center_m.head<2>() - c_lidar).norm();
         if (dist < nearest_m) {
           nearest_m = dist;
           char buf[256];
@@ -84,12 +98,13 @@ Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const 
       }
       const bool side_view = std::abs(c_lidar.x()) < 0.5 * options.bus_size_m.x();
       if (side_view || !side_only) {
-        EXPECT_TRUE(found) << scenario << " scan " << j << ": bus with " << n << " visible points at lidar ("
-                           << c_lidar.x() << ", " << c_lidar.y() << ") not detected (" << result.NumBuses()
-                           << " buses detected); nearest cluster: " << nearest;
+        EXPECT_TRUE(found) << scenario << " scan " << j << ": bus with " << v.visible_points
+                           << " visible points at lidar (" << c_lidar.x() << ", " << c_lidar.y()
+                           << ") not detected (" << result.NumBuses() << " buses detected); nearest cluster: " << nearest;
       } else if (!found) {
         std::cout << scenario << " scan " << j << ": bus seen end-on at lidar (" << c_lidar.x() << ", "
-                  << c_lidar.y() << ") with " << n << " points not detected; nearest cluster: " << nearest << "\n";
+                  << c_lidar.y() << ") with " << v.visible_points << " points not detected; nearest cluster: " << nearest
+                  << "\n";
       }
       out.detected += found;
       out.side_views += side_view;
@@ -100,6 +115,11 @@ Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const 
       bool near_true = false;
       for (const Eigen::Vector2d& c : true_centres) near_true = near_true || (d.extended.center_m.head<2>() - c).norm() < 4.0;
       out.false_buses += !near_true;
+      if (!near_true) {
+        std::cout << scenario << " scan " << j << ": false bus, measured centre (" << d.box.center_m.x() << ", "
+                  << d.box.center_m.y() << ") " << d.box.length_m << " x " << d.box.width_m << " x " << d.box.height_m
+                  << " m, " << d.points << " points\n";
+      }
     }
   }
   return out;

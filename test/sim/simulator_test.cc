@@ -2,7 +2,9 @@
 // model of core/measurement.h (errors off: residual at the truth = receiver
 // clock, to a millimetre), Doppler agrees with the pseudorange rate, the
 // bus-stop scenario blocks several satellites with a bus, a log is
-// byte-identical for the same seed, and the log layout is complete.
+// byte-identical for the same seed, and the log layout is complete;
+// rig.flags carries the car's footprint (none for a tripod) and the turn of
+// the raw scans; sim/objects.csv agrees with the points of each scan.
 #include "apps/sim/simulator.h"
 
 #include <cmath>
@@ -18,6 +20,7 @@
 #include "core/rinex_nav.h"
 #include "core/rinex_obs.h"
 #include "core/solution_io.h"
+#include "perception/scan_io.h"
 #include "test/support/test_data.h"
 
 namespace skygraph::sim {
@@ -225,7 +228,7 @@ TEST(Simulator, BusStopBlocksSeveralSatellites) {
   EXPECT_EQ(index.size(), 60u);
   const std::string pcd = ReadAll(dir + "/lidar/" + index[0][2]);
   EXPECT_EQ(pcd.rfind("# .PCD v0.7", 0), 0u);
-  EXPECT_NE(pcd.find("FIELDS x y z intensity\n"), std::string::npos);
+  EXPECT_NE(pcd.find("FIELDS x y z intensity ring time\n"), std::string::npos);
   EXPECT_NE(pcd.find("DATA binary\n"), std::string::npos);
   EXPECT_NE(ReadAll(dir + "/rig.flags").find("--antenna_in_lidar_m=0.0000,0.0000,0.3500"), std::string::npos);
 }
@@ -254,6 +257,107 @@ TEST(Simulator, StaticSixMinuteLog) {
   std::cout << "busstop_full: " << report->Summary() << "\n";  // includes the time it took (not asserted)
   EXPECT_EQ(report->epochs, 360);
   EXPECT_EQ(report->scans, 360);
+}
+
+TEST(Simulator, RigFlagsCarryTheEgoBoxAndTheTurn) {
+  ScenarioOptions o = Load("busstop_static.flags");
+  o.duration_s = 2.0;
+  o.lidar_azimuth_step_deg = 2.0;
+  ASSERT_TRUE(SimulateLog(o, Out("rig_car")).ok());
+  const std::string car = ReadAll(Out("rig_car") + "/rig.flags");
+  // The 4.6 x 1.8 x 1.5 m car under the LiDAR (1.95 m up), grown by 0.1 m;
+  // the bus's near face is 2.6 m to the left, outside it.
+  EXPECT_NE(car.find("--ego_box_m=-2.400,-1.000,-1.900,2.400,1.000,-0.350\n"), std::string::npos) << car;
+  EXPECT_NE(car.find("--lidar_rate_hz=10\n"), std::string::npos) << car;
+  EXPECT_NE(car.find("--lidar_rotation=cw\n"), std::string::npos) << car;
+  EXPECT_NE(car.find("--lidar_scan_start_azimuth_deg=180\n"), std::string::npos) << car;
+  EXPECT_NE(car.find("--antenna_in_lidar_m=0.0000,0.0000,0.3500\n"), std::string::npos) << car;
+  // A LiDAR on the front bumper: the car is behind the sensor.
+  o.lidar_mount_x_m = 2.45;
+  o.lidar_height_m = 0.9;
+  o.antenna_in_lidar_m = Eigen::Vector3d(-2.45, 0.0, 0.65);
+  ASSERT_TRUE(SimulateLog(o, Out("rig_bumper")).ok());
+  EXPECT_NE(ReadAll(Out("rig_bumper") + "/rig.flags").find("--ego_box_m=-4.850,-1.000,-0.850,-0.050,1.000,0.700\n"),
+            std::string::npos)
+      << ReadAll(Out("rig_bumper") + "/rig.flags");
+  // A tripod: no vehicle, no footprint; frozen scans: no turn and no time field.
+  o = Load("busstop_static.flags");
+  o.duration_s = 2.0;
+  o.lidar_azimuth_step_deg = 2.0;
+  o.rig_car = false;
+  o.lidar_distortion = false;
+  ASSERT_TRUE(SimulateLog(o, Out("rig_tripod")).ok());
+  const std::string tripod = ReadAll(Out("rig_tripod") + "/rig.flags");
+  EXPECT_EQ(tripod.find("--ego_box_m"), std::string::npos) << tripod;
+  EXPECT_EQ(tripod.find("--lidar_rotation"), std::string::npos) << tripod;
+  EXPECT_NE(tripod.find("--lidar_rate_hz=10\n"), std::string::npos) << tripod;
+  EXPECT_NE(ReadAll(Out("rig_tripod") + "/lidar/000000.pcd").find("FIELDS x y z intensity ring\n"), std::string::npos);
+  // A tripod cannot drive, a roof LiDAR cannot sit below the roof.
+  o.rig_speed_mps = 3.0;
+  EXPECT_NE(o.Validate().find("a tripod (--rig_vehicle=none) is static"), std::string::npos) << o.Validate();
+  o = Load("busstop_static.flags");
+  o.lidar_height_m = 1.2;
+  EXPECT_NE(o.Validate().find("less than 0.2 m above the car's 1.5 m roof"), std::string::npos) << o.Validate();
+}
+
+TEST(Simulator, ObjectsCsvAgreesWithThePoints) {
+  // A parked bus beside a parked car with a pedestrian between them, a box
+  // truck driving past at 8 m/s in the next lane; no range noise.
+  ScenarioOptions o;
+  o.route = {{-200.0, 0.0}, {400.0, 0.0}};
+  o.rig_along_m = 200.0;
+  o.rig_lateral_m = 2.0;
+  o.duration_s = 3.0;
+  o.systems = "G";
+  o.lidar_keep_every = 1;
+  o.lidar_azimuth_step_deg = 0.5;
+  o.lidar_noise_m = 0.0;
+  o.vehicles.push_back(VehicleSpec{VehicleType::kBus, 204.0, 5.9, 0.0, {}, 0});
+  o.vehicles.push_back(VehicleSpec{VehicleType::kTruck, 170.0, -2.0, 8.0, {}, 0});
+  o.pedestrians.push_back(PointSpec{204.0, 3.6, 0});
+  const std::string dir = Out("objects");
+  ASSERT_TRUE(SimulateLog(o, dir).ok());
+  const auto rows = ReadCsv(dir + "/sim/objects.csv");
+  ASSERT_EQ(rows.size(), 60u);  // 30 scans x (bus, truck)
+  int checked = 0;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), 17u);
+    auto scan = perception::ReadScan(dir + "/lidar/" + row[0]);
+    ASSERT_TRUE(scan.ok()) << scan.message();
+    ASSERT_EQ(scan->time_s.size(), scan->points.size());
+    const double cx = std::stod(row[5]), cy = std::stod(row[6]), cz = std::stod(row[7]);
+    const double half_l = 0.5 * std::stod(row[9]), half_w = 0.5 * std::stod(row[10]), half_h = 0.5 * std::stod(row[11]);
+    EXPECT_DOUBLE_EQ(std::stod(row[8]), 0.0);  // parallel to the street, which the car faces
+    const bool truck = row[4] == "truck";
+    const double v = truck ? 8.0 : 0.0;  // the rig is parked: the truck moves +x in the LiDAR frame
+    // Points inside the true box at each point's own time (5 cm margin).
+    int inside = 0;
+    for (size_t i = 0; i < scan->points.size(); ++i) {
+      const Eigen::Vector3f& p = scan->points[i];
+      inside += std::abs(p.x() - (cx + v * scan->time_s[i])) < half_l + 0.05 && std::abs(p.y() - cy) < half_w + 0.05 &&
+                std::abs(p.z() - cz) < half_h + 0.05;
+    }
+    EXPECT_EQ(std::stoi(row[12]), inside) << row[0] << " " << row[4];
+    EXPECT_EQ(row[14], truck ? "1" : "0");
+    if (!truck) {
+      EXPECT_NEAR(std::stod(row[13]), 5.9 - 1.25 - 2.0, 1e-3);  // the bus's near face
+      EXPECT_GT(std::stod(row[15]), 0.005);                      // partly behind the pedestrian
+      EXPECT_EQ(row[16], "0");                                   // seen from the side
+    } else {
+      // Behind the car: seen end-on 30 m back, from the side 6 m back.
+      const double a = -cx;  // the sensor ahead of the truck's centre
+      if (a > 20.0) {
+        EXPECT_EQ(row[16], "1") << row[0];
+      }
+      if (a < 7.0) {
+        EXPECT_EQ(row[16], "0") << row[0];
+      }
+      EXPECT_NEAR(std::stod(row[15]), 0.0, 1e-9) << row[0];  // nothing between
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 60);
+  EXPECT_GT(std::stoi(rows.front()[12]), 300);
 }
 
 TEST(Simulator, RealNavigationFileInsteadOfTheSyntheticConstellation) {
