@@ -7,11 +7,12 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "apps/sim/family.h"
 #include "apps/sim/simulator.h"
 
 DEFINE_string(scenario, "", "scenario file (config/scenarios/*.flags)");
 DEFINE_string(out, "", "log directory to write (created)");
-DEFINE_int64(seed, -1, "random seed; -1 keeps the scenario's --seed");
+DEFINE_int64(seed, -1, "random seed (of a family: which scene); -1 keeps the scenario's --seed");
 DEFINE_string(nav, "", "real RINEX navigation file instead of the synthetic constellation (scenario --nav)");
 DEFINE_string(set, "", "scenario flags overriding the file, '|' separated, e.g. \"duration_s=60|lidar=false\"");
 
@@ -41,12 +42,17 @@ int Main() {
   }
   if (FLAGS_seed >= 0) o.seed = static_cast<uint64_t>(FLAGS_seed);
   if (!FLAGS_nav.empty()) o.nav = FLAGS_nav;
-  auto report = sim::SimulateLog(o, FLAGS_out);
+  auto drawn = sim::DrawScenario(o);  // a family's scene (--family), else the scenario itself
+  if (!drawn.ok()) {
+    std::cerr << "skygraph_simulate: " << drawn.message() << "\n";
+    return 2;
+  }
+  auto report = sim::SimulateLog(drawn.value(), FLAGS_out);
   if (!report.ok()) {
     std::cerr << "skygraph_simulate: " << report.message() << "\n";
     return 1;
   }
-  std::cout << "skygraph_simulate: " << o.name << " -> " << FLAGS_out << ": " << report->Summary() << "\n";
+  std::cout << "skygraph_simulate: " << drawn->name << " -> " << FLAGS_out << ": " << report->Summary() << "\n";
   return 0;
 }
 

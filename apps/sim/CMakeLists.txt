@@ -2,6 +2,7 @@
 # scans with perception's PCD writer (one writer in the project).
 add_library(skygraph_sim
   constellation.cc
+  family.cc
   lidar.cc
   scenario.cc
   scene.cc

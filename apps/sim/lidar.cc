@@ -264,7 +264,11 @@ const LidarReturns& LidarScanner::Scan(double t_mid_s) {
   if (cached_all_) return out_;
   const int columns = options_.Columns();
   const size_t vehicles = static_cast<size_t>(scene_.NumVehicles());
-  out_ = LidarReturns();
+  for (auto* v : {&out_.range_m, &out_.time_s}) v->clear();  // keep the buffers' capacity
+  out_.dir_lidar.clear();
+  out_.ring.clear();
+  out_.kind.clear();
+  out_.id.clear();
   out_.vehicle_points.assign(vehicles, 0);
   // Reach of a turn: the maximum range plus how far the rig moves in it.
   const RigState first = scene_.Rig(t_mid_s + options_.ColumnTime_s(0));
@@ -343,19 +347,23 @@ const LidarReturns& LidarScanner::Scan(double t_mid_s) {
   return out_;
 }
 
-perception::Scan NoisyScan(const LidarReturns& r, double noise_m, bool with_time, Rng* rng) {
-  perception::Scan scan;
+void NoisyScan(const LidarReturns& r, double noise_m, bool with_time, Rng* rng, perception::Scan* scan) {
   const size_t n = r.range_m.size();
-  scan.points.resize(n);
-  scan.intensity.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const float range = r.range_m[i] + static_cast<float>(rng->Normal(noise_m));
-    scan.points[i] = range * r.dir_lidar[i];
-    scan.intensity[i] = IntensityOf(r.kind[i]);
+  scan->points.resize(n);
+  scan->intensity.resize(n);
+  for (size_t i = 0; i < n; i += 2) {
+    double a = 0.0, b = 0.0;
+    rng->NormalPair(&a, &b);
+    scan->points[i] = (r.range_m[i] + static_cast<float>(noise_m * a)) * r.dir_lidar[i];
+    scan->intensity[i] = IntensityOf(r.kind[i]);
+    if (i + 1 < n) {
+      scan->points[i + 1] = (r.range_m[i + 1] + static_cast<float>(noise_m * b)) * r.dir_lidar[i + 1];
+      scan->intensity[i + 1] = IntensityOf(r.kind[i + 1]);
+    }
   }
-  scan.ring = r.ring;
-  if (with_time) scan.time_s = r.time_s;
-  return scan;
+  scan->ring = r.ring;
+  if (with_time) scan->time_s = r.time_s;
+  else scan->time_s.clear();
 }
 
 }  // namespace skygraph::sim

@@ -110,7 +110,7 @@ class LidarScanner {
 LidarOptions LidarOptionsOf(const ScenarioOptions& scenario);
 
 // The scan as written: range noise, intensity by surface, ring, and the
-// per-point time when with_time.
-perception::Scan NoisyScan(const LidarReturns& returns, double noise_m, bool with_time, Rng* rng);
+// per-point time when with_time. *scan is overwritten (its buffers reused).
+void NoisyScan(const LidarReturns& returns, double noise_m, bool with_time, Rng* rng, perception::Scan* scan);
 
 }  // namespace skygraph::sim

@@ -37,6 +37,15 @@ class Rng {
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
   }
   double Normal(double sigma) { return sigma * Normal(); }
+  // Two independent standard normals from one Box-Muller pair (both of its
+  // outputs): half the logarithms of two Normal() calls.
+  void NormalPair(double* a, double* b) {
+    double u1 = Uniform();
+    while (u1 <= 0.0) u1 = Uniform();
+    const double r = std::sqrt(-2.0 * std::log(u1)), phi = 6.283185307179586 * Uniform();
+    *a = r * std::cos(phi);
+    *b = r * std::sin(phi);
+  }
 
  private:
   static uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "apps/sim/constellation.h"
+#include "apps/sim/family.h"
 #include "apps/sim/lidar.h"
 #include "apps/sim/random.h"
 #include "apps/sim/scene.h"
@@ -221,14 +222,14 @@ std::string SimulationReport::Summary() const {
              nlos_vehicle, absent, max_nlos_excess_m, time_s);
 }
 
-Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string& out_dir) {
+Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::string& out_dir) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
+  auto drawn = DrawScenario(options);  // a family's scene; any other scenario as it is
+  if (!drawn.ok()) return drawn.status();
+  const ScenarioOptions& o = drawn.value();
   const std::string invalid = o.Validate();
   if (!invalid.empty()) return Result<SimulationReport>::Error(invalid);
-  if (o.family.enabled) {
-    return Result<SimulationReport>::Error(o.Where("family") + "--family: the scene family is not drawn yet");
-  }
   for (const char* sub : {"", "/gnss", "/lidar", "/sim"}) {
     if (!MakeDirs(out_dir + sub)) {
       return Result<SimulationReport>::Error(out_dir + sub + ": cannot create the directory");
@@ -549,13 +550,15 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
                                "height_m,visible_points,distance_m,moving,occluded_fraction,end_on");
     if (!objects_csv.ok()) return objects_csv.status();
     const bool with_time = o.lidar_distortion && o.lidar_time_field;
+    perception::Scan scan;
     const int num_scans = static_cast<int>(std::floor(o.duration_s * o.lidar_rate_hz + 1e-9));
     for (int j = 0; j < num_scans; j += o.lidar_keep_every) {
       const double t_rel = j / o.lidar_rate_hz;
       const GpsTime t = start + t_rel;
       const LidarReturns& returns = scanner.Scan(t_rel);
       const std::string file = Fmt("%06d.pcd", j);
-      st = perception::WritePcdBinary(out_dir + "/lidar/" + file, NoisyScan(returns, lo.noise_m, with_time, &lidar_rng));
+      NoisyScan(returns, lo.noise_m, with_time, &lidar_rng, &scan);
+      st = perception::WritePcdBinary(out_dir + "/lidar/" + file, scan);
       if (!st.ok()) return st;
       std::fprintf(index_csv->get(), "%d,%.3f,%s\n", t.week(), t.tow_s(), file.c_str());
       const RigState rig = scene.Rig(t_rel);

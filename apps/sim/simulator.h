@@ -31,7 +31,9 @@ struct SimulationReport {
   std::string Summary() const;     // one line
 };
 
-// Writes the log into out_dir (created). The same options give the same bytes.
+// Writes the log into out_dir (created). The same options give the same
+// bytes. A family (--family) is drawn first (DrawScenario): sim/scenario.flags
+// holds the drawn scene.
 Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::string& out_dir);
 
 }  // namespace skygraph::sim

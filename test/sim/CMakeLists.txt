@@ -2,6 +2,7 @@
 skygraph_add_test(rinex_writer_test SOURCES rinex_writer_test.cc LIBS skygraph_core skygraph_sim)
 skygraph_add_test(scenario_test SOURCES scenario_test.cc LIBS skygraph_sim)
 skygraph_add_test(lidar_test SOURCES lidar_test.cc LIBS skygraph_sim)
+skygraph_add_test(family_test SOURCES family_test.cc LIBS skygraph_sim)
 skygraph_add_test(simulator_test SOURCES simulator_test.cc LIBS skygraph_sim skygraph_core)
 skygraph_add_test(open_sky_test SOURCES open_sky_test.cc LIBS skygraph_sim skygraph_apps)
 # The simulated scans through perception/ (BusDetector).

@@ -270,7 +270,8 @@ TEST(Lidar, NoisyScanCarriesRingAndTime) {
   LidarScanner scanner(scene, LidarOptionsOf(o));
   const LidarReturns& r = scanner.Scan(0.0);
   Rng rng(1, 2);
-  const perception::Scan with = NoisyScan(r, 0.02, true, &rng);
+  perception::Scan with;
+  NoisyScan(r, 0.02, true, &rng, &with);
   ASSERT_EQ(with.points.size(), r.range_m.size());
   EXPECT_EQ(with.ring, r.ring);
   EXPECT_EQ(with.time_s, r.time_s);
@@ -278,7 +279,8 @@ TEST(Lidar, NoisyScanCarriesRingAndTime) {
   for (size_t i = 0; i < with.points.size(); ++i) max_noise = std::max<double>(max_noise, std::abs(with.points[i].norm() - r.range_m[i]));
   EXPECT_GT(max_noise, 0.02);
   EXPECT_LT(max_noise, 0.2);
-  const perception::Scan without = NoisyScan(r, 0.02, false, &rng);
+  perception::Scan without = with;
+  NoisyScan(r, 0.02, false, &rng, &without);
   EXPECT_TRUE(without.time_s.empty());
   EXPECT_EQ(without.ring.size(), r.range_m.size());
 }
