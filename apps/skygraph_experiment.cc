@@ -10,6 +10,10 @@
 // DIR/*.pos,*.csv the first NLOS method's run (all modes), summary.json of all rows
 // DIR/nlos_<m>/   the NLOS modes again with method m (and nlos_oracle/: blocked.csv as marks)
 // DIR/table.txt   the printed table; DIR/experiment.json its numbers
+//
+// With --seeds=FIRST-LAST and a scene family as the scenario it runs the
+// Monte-Carlo experiment instead (apps/montecarlo.h):
+//   skygraph_experiment --flagfile=config/experiments/perception_montecarlo.flags --out=DIR
 #include <sys/stat.h>
 
 #include <cmath>
@@ -22,6 +26,8 @@
 #include <glog/logging.h>
 
 #include "apps/log_reader.h"
+#include "apps/montecarlo.h"
+#include "apps/sim/family.h"
 #include "apps/sim/simulator.h"
 #include "apps/solve_pipeline.h"
 #include "core/file_util.h"
@@ -38,6 +44,9 @@ DEFINE_string(nlos_methods, "paper,geometric", "NLOS methods (perception): the f
 DEFINE_bool(oracle, true, "also run the NLOS modes with blocked.csv as the marks (the upper bound of exclusion)");
 DEFINE_double(elevation_mask_deg, 20.0, "elevation filter of the *_esf modes, degrees (Table I)");
 DEFINE_double(cn0_mask_dbhz, 20.0, "C/N0 filter of the *_esf modes, dB-Hz");
+DEFINE_string(seeds, "", "Monte-Carlo over a scene family (--scenario of a --family): seeds FIRST-LAST, one scene each "
+                         "(config/experiments/perception_montecarlo.flags, docs/simulator.md)");
+DEFINE_bool(keep_scans, false, "Monte-Carlo: keep every scene's lidar/*.pcd (about 130 MB a scene) after scoring");
 
 namespace skygraph {
 namespace {
@@ -54,6 +63,43 @@ struct Row {
   MarkScore score;
 };
 
+// The scenario file, looked up in the source tree when not found from here
+// (a flag file's relative paths are relative to the repository root).
+std::string ScenarioPath() {
+  const std::string& path = FLAGS_scenario;
+  if (!PathExists(path) && !path.empty() && path[0] != '/' && PathExists(std::string(SKYGRAPH_SOURCE_DIR) + "/" + path)) {
+    return std::string(SKYGRAPH_SOURCE_DIR) + "/" + path;  // run from outside the repository
+  }
+  return path;
+}
+
+// --seeds: the Monte-Carlo experiment over the family (apps/montecarlo.h).
+int MonteCarloMain() {
+  MonteCarloOptions mc;
+  const Status seeds = ParseSeedRange(FLAGS_seeds, &mc.first_seed, &mc.last_seed);
+  if (!seeds.ok()) {
+    std::cerr << "skygraph_experiment: " << seeds.message() << "\n";
+    return 2;
+  }
+  mc.scenario = ScenarioPath();
+  mc.set = SplitList(FLAGS_set, '|');
+  mc.out_dir = FLAGS_out;
+  mc.modes = SplitList(FLAGS_modes, ',');
+  const std::vector<std::string> methods = SplitList(FLAGS_nlos_methods, ',');
+  if (!methods.empty()) mc.nlos_method = methods.front();
+  mc.elevation_mask_deg = FLAGS_elevation_mask_deg;
+  mc.cn0_mask_dbhz = FLAGS_cn0_mask_dbhz;
+  mc.reuse_logs = FLAGS_reuse_log;
+  mc.keep_scans = FLAGS_keep_scans;
+  auto summary = RunMonteCarlo(mc, stdout);
+  if (!summary.ok()) {
+    std::cerr << "skygraph_experiment: " << summary.message() << "\n";
+    return 1;
+  }
+  std::cout << "\n" << FormatMonteCarloTables(mc, summary.value());
+  return 0;
+}
+
 int Main() {
   if (FLAGS_out.empty()) {
     std::cerr << "skygraph_experiment: give --out=DIR\n";
@@ -63,15 +109,11 @@ int Main() {
     std::cerr << "skygraph_experiment: " << FLAGS_out << ": cannot create the output directory\n";
     return 2;
   }
+  if (!FLAGS_seeds.empty()) return MonteCarloMain();
   std::string log_dir = FLAGS_log;
   std::string systems = "G,C,E";
   if (log_dir.empty()) {
-    std::string scenario_path = FLAGS_scenario;
-    if (!PathExists(scenario_path) && !scenario_path.empty() && scenario_path[0] != '/' &&
-        PathExists(std::string(SKYGRAPH_SOURCE_DIR) + "/" + scenario_path)) {
-      scenario_path = std::string(SKYGRAPH_SOURCE_DIR) + "/" + scenario_path;  // run from outside the repository
-    }
-    auto scenario = sim::ReadScenarioFile(scenario_path);
+    auto scenario = sim::ReadScenarioFile(ScenarioPath());
     if (!scenario.ok()) {
       std::cerr << "skygraph_experiment: " << scenario.message() << "\n";
       return 2;
@@ -85,6 +127,12 @@ int Main() {
       }
     }
     if (FLAGS_seed >= 0) o.seed = static_cast<uint64_t>(FLAGS_seed);
+    auto drawn = sim::DrawScenario(o);  // a family's scene (its seed), else the scenario itself
+    if (!drawn.ok()) {
+      std::cerr << "skygraph_experiment: " << drawn.message() << "\n";
+      return 2;
+    }
+    o = drawn.value();
     const std::string invalid = o.Validate();
     if (!invalid.empty()) {
       std::cerr << "skygraph_experiment: " << invalid << "\n";

@@ -244,8 +244,10 @@ class Drawer {
       if (rng_.Uniform() < f_.open_side_probability) continue;
       row.enabled = true;
       row.facade_m = Round(kerb_[side > 0 ? 0 : 1] + pavement_[side > 0 ? 0 : 1]);
-      row.min_height_m = Draw(f_.building_height_m);
-      row.max_height_m = Round(rng_.Uniform(row.min_height_m, f_.building_height_m.max));
+      const std::vector<Interval>& classes = f_.building_heights_m;
+      const Interval& h = classes[std::min(classes.size() - 1, static_cast<size_t>(rng_.Uniform() * classes.size()))];
+      row.min_height_m = Draw(h);
+      row.max_height_m = Round(rng_.Uniform(row.min_height_m, h.max));
       row.block_length_m = Round(rng_.Uniform(15.0, 40.0));
       row.gap_m = Round(rng_.Uniform(0.0, 10.0));
       row.depth_m = Round(rng_.Uniform(12.0, 25.0));

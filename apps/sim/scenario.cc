@@ -92,8 +92,7 @@ bool ApplyFamilyFlag(const std::string& name, const std::string& value, FamilyOp
       {"family_buses", &f->buses}, {"family_bus_distance_m", &f->bus_distance_m},
       {"family_relative_speed_mps", &f->relative_speed_mps}, {"family_distractors", &f->distractors},
       {"family_cars", &f->cars}, {"family_pedestrians", &f->pedestrians}, {"family_poles", &f->poles},
-      {"family_pavement_m", &f->pavement_m}, {"family_building_height_m", &f->building_height_m},
-      {"family_start_gps_tow_s", &f->start_gps_tow_s}};
+      {"family_pavement_m", &f->pavement_m}, {"family_start_gps_tow_s", &f->start_gps_tow_s}};
   const std::map<std::string, double*> probabilities = {
       {"family_rig_stop_probability", &f->rig_stop_probability},
       {"family_occluder_probability", &f->occluder_probability},
@@ -105,6 +104,15 @@ bool ApplyFamilyFlag(const std::string& name, const std::string& value, FamilyOp
     else *it->second = Interval{v[0], v[1]};
   } else if (const auto p = probabilities.find(name); p != probabilities.end()) {
     if (!ToDouble(value, p->second)) *error = "a probability";
+  } else if (name == "family_building_heights_m") {
+    f->building_heights_m.clear();
+    for (const std::string& range : Split(value, ';')) {
+      if (!ToNumbers(range, 2, 2, &v)) {
+        *error = "height classes min,max;min,max;... in metres";
+        return true;
+      }
+      f->building_heights_m.push_back(Interval{v[0], v[1]});
+    }
   } else if (name == "family_rig_weights") {
     if (!ToNumbers(value, 3, 3, &v)) *error = "tripod,parked_car,moving_car weights";
     else f->rig_weights = Eigen::Vector3d(v[0], v[1], v[2]);
@@ -143,7 +151,9 @@ std::string FamilyText(const FamilyOptions& f) {
   add("family_pedestrians", IntervalText(f.pedestrians));
   add("family_poles", IntervalText(f.poles));
   add("family_pavement_m", IntervalText(f.pavement_m));
-  add("family_building_height_m", IntervalText(f.building_height_m));
+  std::string heights;
+  for (const Interval& r : f.building_heights_m) heights += (heights.empty() ? "" : ";") + IntervalText(r);
+  add("family_building_heights_m", heights);
   add("family_open_side_probability", Num(f.open_side_probability));
   add("family_time_field_probability", Num(f.time_field_probability));
   add("family_start_gps_tow_s", IntervalText(f.start_gps_tow_s));
@@ -161,8 +171,7 @@ std::string ValidateFamily(const FamilyOptions& f, std::string* flag) {
       {"family_buses", &f.buses}, {"family_bus_distance_m", &f.bus_distance_m},
       {"family_relative_speed_mps", &f.relative_speed_mps}, {"family_distractors", &f.distractors},
       {"family_cars", &f.cars}, {"family_pedestrians", &f.pedestrians}, {"family_poles", &f.poles},
-      {"family_pavement_m", &f.pavement_m}, {"family_building_height_m", &f.building_height_m},
-      {"family_start_gps_tow_s", &f.start_gps_tow_s}};
+      {"family_pavement_m", &f.pavement_m}, {"family_start_gps_tow_s", &f.start_gps_tow_s}};
   for (const auto& [name, r] : intervals) {
     if (!(r->min <= r->max) || r->min < 0.0) return fail(name, "needs 0 <= min <= max");
   }
@@ -184,7 +193,10 @@ std::string ValidateFamily(const FamilyOptions& f, std::string* flag) {
   if (f.bus_distance_m.min < 0.3) return fail("family_bus_distance_m", "a bus nearer than 0.3 m would touch the sensor");
   if (f.bus_distance_m.max > 30.0) return fail("family_bus_distance_m", "at most 30 m");
   if (f.pavement_m.min < 1.0) return fail("family_pavement_m", "at least 1 m (pedestrians and poles stand there)");
-  if (f.building_height_m.min < 3.0) return fail("family_building_height_m", "at least 3 m");
+  if (f.building_heights_m.empty()) return fail("family_building_heights_m", "needs at least one height class");
+  for (const Interval& r : f.building_heights_m) {
+    if (!(r.min >= 3.0 && r.max >= r.min)) return fail("family_building_heights_m", "each class needs 3 m <= min <= max");
+  }
   if (f.start_gps_tow_s.max >= kSecondsPerWeek) return fail("family_start_gps_tow_s", "must be below 604800 s");
   const std::pair<const char*, double> probabilities[] = {
       {"family_rig_stop_probability", f.rig_stop_probability},

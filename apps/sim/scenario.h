@@ -98,7 +98,8 @@ struct FamilyOptions {
   Interval pedestrians{0, 8};                   // on the pavements
   Interval poles{0, 6};                         // lamp posts at the kerbs
   Interval pavement_m{2.0, 8.0};                // kerb (outermost vehicle side + 0.5 m) to the facades, metres
-  Interval building_height_m{6.0, 90.0};        // block heights, metres
+  std::vector<Interval> building_heights_m{{6.0, 15.0}, {15.0, 40.0}, {30.0, 90.0}};  // height classes of a row
+                                                // (low shops, mid-rises, high-rises), one drawn per side, metres
   double open_side_probability = 0.15;          // a side of the street without buildings
   double time_field_probability = 0.7;          // the scans carry the per-point `time` field
   Interval start_gps_tow_s{0.0, 601200.0};      // first epoch, drawn in whole seconds of the week

@@ -7,6 +7,8 @@ skygraph_add_test(simulator_test SOURCES simulator_test.cc LIBS skygraph_sim sky
 skygraph_add_test(open_sky_test SOURCES open_sky_test.cc LIBS skygraph_sim skygraph_apps)
 # The simulated scans through perception/ (BusDetector).
 skygraph_add_test(sim_perception_test SOURCES sim_perception_test.cc LIBS skygraph_sim skygraph_perception)
+# The Monte-Carlo experiment over the random family.
+skygraph_add_test(montecarlo_test SOURCES montecarlo_test.cc LIBS skygraph_montecarlo)
 # The experiment program end to end.
 skygraph_add_test(experiment_test SOURCES experiment_test.cc LIBS)
 add_dependencies(experiment_test skygraph_experiment)

@@ -2,7 +2,8 @@
 // solves every mode, writes summary.json / table.txt / experiment.json, the
 // NLOS marks of both LiDAR methods reach precision and recall 0.9 against
 // blocked.csv, NLOS exclusion (LiDAR marks, and blocked.csv as an oracle)
-// beats wls_esf, and a second run reuses the log.
+// beats wls_esf, and a second run reuses the log; the Monte-Carlo flag file
+// runs on a subset of its seeds (--seeds) and writes its tables.
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -76,6 +77,29 @@ TEST(Experiment, BusStopTableAndOutputs) {
   // Same scenario again: the log is reused.
   ASSERT_EQ(std::system(cmd.c_str()), 0) << ReadAll(out + ".stdout");
   EXPECT_NE(ReadAll(out + ".stdout").find("reusing the log"), std::string::npos);
+}
+
+TEST(Experiment, MonteCarloSubsetOfSeeds) {
+  const std::string out = ::testing::TempDir() + "/experiment_montecarlo";
+  const std::string cmd = std::string(SKYGRAPH_BINARY_DIR) + "/apps/skygraph_experiment --flagfile=" +
+                          SKYGRAPH_SOURCE_DIR + "/config/experiments/perception_montecarlo.flags --scenario=" +
+                          SKYGRAPH_SOURCE_DIR + "/config/scenarios/random_street.flags --seeds=4-5" +
+                          " --set=\"duration_s=4|lidar_azimuth_step_deg=1\" --out=" + out + " > " + out + ".stdout 2>&1";
+  ASSERT_EQ(std::system(("rm -rf " + out).c_str()), 0);
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << ReadAll(out + ".stdout");
+  const std::string stdout_text = ReadAll(out + ".stdout");
+  EXPECT_NE(stdout_text.find("seed 4 (random_street_4"), std::string::npos) << stdout_text;
+  EXPECT_NE(stdout_text.find("seed 5 (random_street_5"), std::string::npos) << stdout_text;
+  EXPECT_NE(stdout_text.find("Monte-Carlo over 2 scenes"), std::string::npos) << stdout_text;
+  EXPECT_NE(ReadAll(out + "/table.txt").find("recall [95% Wilson]"), std::string::npos);
+  EXPECT_NE(ReadAll(out + "/summary.json").find("\"nlos\": {\"precision\": "), std::string::npos);
+  EXPECT_NE(ReadAll(out + "/montecarlo.csv").find("\n5,random_street_5,"), std::string::npos);
+  // A bad range is refused with the flag's text.
+  const std::string bad = std::string(SKYGRAPH_BINARY_DIR) + "/apps/skygraph_experiment --scenario=" +
+                          SKYGRAPH_SOURCE_DIR + "/config/scenarios/random_street.flags --seeds=9-3 --out=" + out +
+                          " > " + out + ".bad 2>&1";
+  EXPECT_NE(std::system(bad.c_str()), 0);
+  EXPECT_NE(ReadAll(out + ".bad").find("--seeds=9-3: expected a seed range"), std::string::npos) << ReadAll(out + ".bad");
 }
 
 TEST(Experiment, BadScenarioOverrideFails) {

@@ -1,0 +1,668 @@
+#include "apps/montecarlo.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <set>
+
+#include "apps/log_reader.h"
+#include "apps/sim/family.h"
+#include "apps/sim/scene.h"
+#include "apps/sim/simulator.h"
+#include "apps/solve_pipeline.h"
+#include "core/constants.h"
+#include "core/file_util.h"
+#include "core/line_reader.h"
+
+namespace skygraph {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+constexpr double kZ95 = 1.959963984540054;  // two-sided 95 % normal quantile
+constexpr double kScanMatch_s = 0.05;       // a scan serves the epoch within this
+constexpr double kMovingSpeed_mps = 0.05;   // the rig moves faster than this
+
+std::string Fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string Fmt(const char* format, ...) {
+  char buffer[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof(buffer), format, args);
+  va_end(args);
+  return buffer;
+}
+
+double WrapDeg(double a) {
+  a = std::fmod(a + 180.0, 360.0);
+  if (a < 0.0) a += 360.0;
+  return a - 180.0;
+}
+
+// Milliseconds of the week: the key of an epoch (all files write %.3f).
+int64_t TowKey(double tow_s) { return static_cast<int64_t>(std::llround(tow_s * 1000.0)); }
+
+// The data rows of a CSV file (header skipped); errors name the file.
+Result<std::vector<std::vector<std::string>>> ReadRows(const std::string& path, size_t min_fields) {
+  auto reader = LineReader::Open(path);
+  if (!reader.ok()) return reader.status();
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (reader.value()->Next(&line)) {
+    if (reader.value()->line_number() == 1 || line.empty()) continue;
+    std::vector<std::string> f = SplitFields(line, ',');
+    if (f.size() < min_fields) {
+      return Result<std::vector<std::vector<std::string>>>::Error(
+          reader.value()->Where("expected at least " + std::to_string(min_fields) + " fields"));
+    }
+    rows.push_back(std::move(f));
+  }
+  if (!reader.value()->error().empty()) return Result<std::vector<std::vector<std::string>>>::Error(reader.value()->error());
+  return rows;
+}
+
+// A vehicle of sim/objects.csv in one scan.
+struct TruthVehicle {
+  int id = 0;
+  std::string kind;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // LiDAR frame
+  double yaw_rad = 0.0, length_m = 0.0, width_m = 0.0;
+  int visible_points = 0;
+  double distance_m = 0.0;
+  bool moving = false;
+  double occluded_fraction = 0.0;
+  bool end_on = false;
+  // True when p (LiDAR frame) is inside the footprint grown by margin_m.
+  bool Contains(const Eigen::Vector2d& p, double margin_m) const {
+    const Eigen::Vector2d d = p - center;
+    const double a = std::cos(yaw_rad) * d.x() + std::sin(yaw_rad) * d.y();
+    const double l = -std::sin(yaw_rad) * d.x() + std::cos(yaw_rad) * d.y();
+    return std::abs(a) <= 0.5 * length_m + margin_m && std::abs(l) <= 0.5 * width_m + margin_m;
+  }
+  // Azimuth distance from az_deg (ENU, clockwise from north) to the span of
+  // the footprint seen from the sensor with the rig heading heading_deg; 0 inside.
+  double AzimuthDistanceDeg(double az_deg, double heading_deg) const {
+    const auto azimuth = [&](const Eigen::Vector2d& p) { return heading_deg - std::atan2(p.y(), p.x()) * kRadToDeg; };
+    const double centre = azimuth(center);
+    double lo = 0.0, hi = 0.0;
+    const Eigen::Vector2d u(std::cos(yaw_rad), std::sin(yaw_rad)), v(-u.y(), u.x());
+    for (int i : {-1, 1}) {
+      for (int j : {-1, 1}) {
+        const double rel = WrapDeg(azimuth(center + 0.5 * i * length_m * u + 0.5 * j * width_m * v) - centre);
+        lo = std::min(lo, rel);
+        hi = std::max(hi, rel);
+      }
+    }
+    const double s = WrapDeg(az_deg - centre);
+    return s >= lo && s <= hi ? 0.0 : std::min(std::abs(s - lo), std::abs(s - hi));
+  }
+};
+
+struct ScanTruth {
+  double tow_s = 0.0;
+  std::vector<TruthVehicle> vehicles;
+};
+
+Result<std::map<std::string, ScanTruth>> ReadObjects(const std::string& path) {
+  using R = Result<std::map<std::string, ScanTruth>>;
+  auto rows = ReadRows(path, 17);
+  if (!rows.ok()) return rows.status();
+  std::map<std::string, ScanTruth> out;
+  for (const auto& f : rows.value()) {
+    TruthVehicle v;
+    char* end = nullptr;
+    v.id = std::atoi(f[3].c_str());
+    v.kind = f[4];
+    v.center = Eigen::Vector2d(std::strtod(f[5].c_str(), &end), std::strtod(f[6].c_str(), &end));
+    v.yaw_rad = std::strtod(f[8].c_str(), &end);
+    v.length_m = std::strtod(f[9].c_str(), &end);
+    v.width_m = std::strtod(f[10].c_str(), &end);
+    v.visible_points = std::atoi(f[12].c_str());
+    v.distance_m = std::strtod(f[13].c_str(), &end);
+    v.moving = f[14] == "1";
+    v.occluded_fraction = std::strtod(f[15].c_str(), &end);
+    v.end_on = f[16] == "1";
+    if (!v.center.allFinite() || !(v.length_m > 0.0)) return R::Error(path + ": bad row for scan " + f[0]);
+    ScanTruth& s = out[f[0]];
+    s.tow_s = std::strtod(f[2].c_str(), &end);
+    s.vehicles.push_back(v);
+  }
+  return out;
+}
+
+std::string FileName(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+const char* RigName(const sim::ScenarioOptions& s) {
+  return !s.rig_car ? "tripod" : (s.rig_speed_mps > 0.0 ? "moving_car" : "parked_car");
+}
+
+// The categories of a bus at one instant (names in the order of the table).
+const char* const kCategories[] = {"all",          "bus < 3 m",     "bus 3-8 m",      "bus >= 8 m",
+                                   "bus static",   "bus moving",    "rig static",     "rig moving",
+                                   "occluded",     "not occluded",  "end-on",         "side-on",
+                                   "no bus in range"};
+constexpr int kNoBusCategory = 12;
+
+std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, double occluded_min) {
+  return {0,
+          bus.distance_m < 3.0 ? 1 : (bus.distance_m < 8.0 ? 2 : 3),
+          bus.moving ? 5 : 4,
+          rig_moving ? 7 : 6,
+          bus.occluded_fraction >= occluded_min ? 8 : 9,
+          bus.end_on ? 10 : 11};
+}
+
+std::string JsonProportion(const Proportion& p) {
+  return Fmt("{\"successes\": %d, \"trials\": %d, \"rate\": %.6f, \"low\": %.6f, \"high\": %.6f}", p.successes, p.trials,
+             p.rate(), p.low(), p.high());
+}
+
+std::string Cell(const Proportion& p) {
+  if (p.trials == 0) return "n/a";
+  return Fmt("%.3f [%.3f, %.3f]", p.rate(), p.low(), p.high());
+}
+
+}  // namespace
+
+double Proportion::low() const {
+  if (trials == 0) return 0.0;
+  const double n = trials, p = rate(), z2 = kZ95 * kZ95;
+  return std::max(0.0, (p + z2 / (2 * n) - kZ95 * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n))) / (1 + z2 / n));
+}
+
+double Proportion::high() const {
+  if (trials == 0) return 1.0;
+  const double n = trials, p = rate(), z2 = kZ95 * kZ95;
+  return std::min(1.0, (p + z2 / (2 * n) + kZ95 * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n))) / (1 + z2 / n));
+}
+
+std::string MonteCarloOptions::Validate() const {
+  if (scenario.empty()) return "montecarlo: no scenario (the family's flag file) given";
+  if (out_dir.empty()) return "montecarlo: no output directory given";
+  if (last_seed < first_seed) return "montecarlo: the seed range is empty";
+  if (nlos_method != "paper" && nlos_method != "geometric") {
+    return "montecarlo: unknown NLOS method '" + nlos_method + "' (paper, geometric)";
+  }
+  bool ne = false;
+  for (const std::string& m : modes) ne = ne || (m.size() > 3 && m.compare(m.size() - 3, 3, "_ne") == 0);
+  if (!ne) return "montecarlo: the modes need one that uses the NLOS marks (wls_esf_ne, fgo_ne or window_ne)";
+  if (min_visible_points < 1) return "montecarlo: min_visible_points must be >= 1";
+  if (!(occluded_min_fraction > 0.0 && occluded_min_fraction <= 1.0)) {
+    return "montecarlo: occluded_min_fraction must be in (0, 1]";
+  }
+  if (!(match_distance_m > 0.0) || !(match_margin_m >= 0.0)) return "montecarlo: match distances must be positive";
+  if (distance_bins_m.size() < 2 || !std::is_sorted(distance_bins_m.begin(), distance_bins_m.end())) {
+    return "montecarlo: distance_bins_m needs at least two ascending edges";
+  }
+  return lidar.Validate();
+}
+
+Status ParseSeedRange(const std::string& text, uint64_t* first, uint64_t* last) {
+  const size_t dash = text.find('-');
+  const std::string a = text.substr(0, dash), b = dash == std::string::npos ? a : text.substr(dash + 1);
+  char* end_a = nullptr;
+  char* end_b = nullptr;
+  const unsigned long long x = std::strtoull(a.c_str(), &end_a, 10), y = std::strtoull(b.c_str(), &end_b, 10);
+  if (a.empty() || b.empty() || *end_a != '\0' || *end_b != '\0' || a[0] == '-' || b[0] == '+' || y < x) {
+    return Status::Error("--seeds=" + text + ": expected a seed range FIRST-LAST (e.g. 1-200) or one seed");
+  }
+  *first = x;
+  *last = y;
+  return Status::Ok();
+}
+
+namespace {
+
+// One scene: draw, simulate (or reuse), solve with the LiDAR marks, score.
+class SceneRun {
+ public:
+  SceneRun(const MonteCarloOptions& options, MonteCarloSummary* summary) : o_(options), sum_(summary) {}
+
+  Result<SceneResult> Run(const sim::ScenarioOptions& family, uint64_t seed) {
+    SceneResult r;
+    r.seed = seed;
+    sim::ScenarioOptions seeded = family;
+    seeded.seed = seed;
+    auto drawn = sim::DrawScenario(seeded);
+    if (!drawn.ok()) return drawn.status();
+    const sim::ScenarioOptions& s = drawn.value();
+    r.name = s.name;
+    r.rig = RigName(s);
+    r.lidar_height_m = s.lidar_height_m;
+    r.rig_speed_mps = s.rig_speed_mps;
+    for (const sim::VehicleSpec& v : s.vehicles) r.buses += v.type == sim::VehicleType::kBus;
+    const std::string dir = o_.out_dir + Fmt("/scenes/seed_%04llu", static_cast<unsigned long long>(seed));
+    const std::string log_dir = dir + "/log";
+
+    // 1. The log: simulated, or reused when drawn from the same flags and its scans are there.
+    auto t0 = Clock::now();
+    const std::string expected = "# effective settings of the simulation\n" + s.ToFlags();
+    r.reused_log = o_.reuse_logs && ReadWholeFile(log_dir + "/sim/scenario.flags") == expected && ScansPresent(log_dir);
+    if (!r.reused_log) {
+      auto report = sim::SimulateLog(s, log_dir);
+      if (!report.ok()) return report.status();
+    }
+    r.simulate_s = Seconds(t0, Clock::now());
+    auto paths = LocateLog(log_dir);
+    if (!paths.ok()) return paths.status();
+
+    // 2. The solve run with NLOS marks from the log's LiDAR, scored against blocked.csv.
+    t0 = Clock::now();
+    SolveConfig c;
+    c.obs_path = paths->obs;
+    c.nav_paths = paths->nav;
+    c.log_dir = log_dir;
+    c.modes = o_.modes;
+    c.measurement.systems.fill(false);
+    for (const std::string& sys : SplitList(s.systems, ',')) {
+      c.measurement.systems[static_cast<int>(*SystemFromLetter(sys[0]))] = true;
+    }
+    c.snapshot.elevation_mask_deg = o_.elevation_mask_deg;
+    c.snapshot.cn0_mask_dbhz = o_.cn0_mask_dbhz;
+    c.nlos_method = o_.nlos_method;
+    c.lidar = o_.lidar;
+    auto truth = Truth::ReadCsv(paths->truth);
+    if (!truth.ok()) return truth.status();
+    c.truth = std::make_shared<Truth>(std::move(truth.value()));
+    c.out_dir = dir + "/solve";
+    c.settings = {"program   : skygraph_experiment (Monte-Carlo)", "scene     : " + s.name};
+    if (!MakeDirs(c.out_dir)) return Status::Error(c.out_dir + ": cannot create the directory");
+    auto solved = RunSolve(c);
+    if (!solved.ok()) return solved.status();
+    r.solve_s = Seconds(t0, Clock::now());
+    r.blocked = solved->nlos.blocked;
+    r.marked = solved->nlos.marked;
+    r.true_positive = solved->nlos.true_positive;
+    sum_->nlos_blocked += solved->nlos.blocked;
+    sum_->nlos_marked += solved->nlos.marked;
+    sum_->nlos_true_positive += solved->nlos.true_positive;
+    sum_->nlos_epochs += solved->nlos.epochs;
+    sum_->lidar_epochs += solved->lidar_epochs;
+    for (size_t k = 0; k < o_.modes.size() && k < solved->modes.size(); ++k) {
+      const ModeSummary& m = solved->modes[k];
+      r.mode_mean_3d_m.push_back(m.truth_solved > 0 ? m.error_3d_m.mean : std::nan(""));
+      if (m.truth_solved > 0) {
+        mode_sum_[k] += m.error_3d_m.mean * m.truth_solved;
+        mode_sq_[k] += m.error_3d_m.rms * m.error_3d_m.rms * m.truth_solved;
+        sum_->mode_epochs[k] += m.truth_solved;
+      }
+    }
+
+    // 3. The truth, and the score per category and per scan.
+    t0 = Clock::now();
+    auto objects = ReadObjects(log_dir + "/sim/objects.csv");
+    if (!objects.ok()) return objects.status();
+    for (auto& [file, truth_scan] : objects.value()) by_time_.emplace(TowKey(truth_scan.tow_s), &truth_scan);
+    const sim::Scene scene(s);
+    const GpsTime start(s.start_gps_week, s.start_gps_tow_s);
+    Status st = ScoreNlos(log_dir, c.out_dir + "/nlos.csv", scene, s.start_gps_tow_s);
+    if (!st.ok()) return st;
+    auto marker = LidarNlosMarker::Open(paths.value(), [&] {
+      LidarNlosOptions lo = o_.lidar;
+      lo.method = o_.nlos_method;
+      return lo;
+    }());
+    if (!marker.ok()) return marker.status();
+    const std::vector<LidarScanEntry>& scans = marker.value()->scans();
+    for (size_t i = 0; i < scans.size(); ++i) {
+      auto det = marker.value()->Detections(i);
+      if (!det.ok()) return det.status();
+      const auto it = objects->find(FileName(scans[i].path));
+      const std::vector<TruthVehicle> none;
+      const bool rig_moving = scene.Rig(scans[i].time - start).speed_mps > kMovingSpeed_mps;
+      ScoreDetections(*det.value(), it == objects->end() ? none : it->second.vehicles, rig_moving, &r);
+      ++r.scans;
+    }
+    r.detect_s = Seconds(t0, Clock::now());
+    sum_->scans += r.scans;
+    sum_->false_buses += r.false_buses;
+    if (!o_.keep_scans) RemoveScans(scans);
+    return r;
+  }
+
+  void Finish() {
+    for (size_t k = 0; k < sum_->modes.size(); ++k) {
+      const int n = sum_->mode_epochs[k];
+      sum_->mode_mean_3d_m.push_back(n > 0 ? mode_sum_[k] / n : std::nan(""));
+      sum_->mode_rms_3d_m.push_back(n > 0 ? std::sqrt(mode_sq_[k] / n) : std::nan(""));
+    }
+  }
+
+  void Prepare() {
+    mode_sum_.assign(o_.modes.size(), 0.0);
+    mode_sq_.assign(o_.modes.size(), 0.0);
+  }
+
+ private:
+  static bool ScansPresent(const std::string& log_dir) {
+    auto index = ReadLidarIndex(log_dir + "/lidar/index.csv");
+    if (!index.ok()) return false;
+    for (const LidarScanEntry& e : index.value()) {
+      if (!IsFile(e.path)) return false;
+    }
+    return true;
+  }
+
+  void RemoveScans(const std::vector<LidarScanEntry>& scans) {
+    for (const LidarScanEntry& e : scans) {
+      if (std::remove(e.path.c_str()) != 0) ++sum_->scans_not_removed;
+    }
+  }
+
+  // The truth of the scan nearest to tow_s (within kScanMatch_s), or null.
+  const ScanTruth* TruthAt(double tow_s) const {
+    const int64_t key = TowKey(tow_s);
+    const ScanTruth* best = nullptr;
+    int64_t best_d = static_cast<int64_t>(kScanMatch_s * 1000.0) + 1;
+    auto it = by_time_.lower_bound(key);
+    for (int step = 0; step < 2; ++step) {
+      if (it != by_time_.end() && std::llabs(it->first - key) < best_d) {
+        best_d = std::llabs(it->first - key);
+        best = it->second;
+      }
+      if (it == by_time_.begin()) break;
+      --it;
+    }
+    return best;
+  }
+
+  // Every satellite-epoch that is marked NLOS or blocked, to the category of its bus.
+  Status ScoreNlos(const std::string& log_dir, const std::string& nlos_csv, const sim::Scene& scene, double start_tow_s) {
+    auto signals = ReadRows(log_dir + "/sim/signals.csv", 13);
+    if (!signals.ok()) return signals.status();
+    auto blocked = ReadRows(log_dir + "/blocked.csv", 3);
+    if (!blocked.ok()) return blocked.status();
+    auto marks = ReadRows(nlos_csv, 4);
+    if (!marks.ok()) return marks.status();
+    auto poses = ReadRows(log_dir + "/pose.csv", 5);
+    if (!poses.ok()) return poses.status();
+    struct Signal {
+      double azimuth_deg = 0.0;
+      int bus = -1;  // the blocking bus, -1 when no bus blocks it
+    };
+    std::map<std::pair<int64_t, std::string>, Signal> signal;
+    for (const auto& f : signals.value()) {
+      Signal sig;
+      sig.azimuth_deg = std::atof(f[3].c_str());
+      if (f[6] == "bus" && !f[12].empty()) sig.bus = std::atoi(f[12].c_str());
+      signal[{TowKey(std::atof(f[1].c_str())), f[2]}] = sig;
+    }
+    std::map<int64_t, double> heading;
+    for (const auto& f : poses.value()) heading[TowKey(std::atof(f[1].c_str()))] = std::atof(f[4].c_str());
+    std::set<std::pair<int64_t, std::string>> is_blocked, is_marked;
+    for (const auto& f : blocked.value()) is_blocked.insert({TowKey(std::atof(f[1].c_str())), f[2]});
+    for (const auto& f : marks.value()) {
+      if (f[3] == "nlos") is_marked.insert({TowKey(std::atof(f[1].c_str())), f[2]});
+    }
+    std::set<std::pair<int64_t, std::string>> all = is_blocked;
+    all.insert(is_marked.begin(), is_marked.end());
+    for (const auto& key : all) {
+      const bool b = is_blocked.count(key) > 0, m = is_marked.count(key) > 0;
+      const double tow = key.first / 1000.0;
+      const ScanTruth* truth = TruthAt(tow);
+      const auto sig = signal.find(key);
+      const TruthVehicle* bus = nullptr;
+      if (truth != nullptr && sig != signal.end()) {
+        if (sig->second.bus >= 0) {
+          for (const TruthVehicle& v : truth->vehicles) {
+            if (v.id == sig->second.bus) bus = &v;
+          }
+        } else if (heading.count(key.first)) {
+          double best = 1e9;  // marked, not blocked by a bus: the bus nearest in azimuth
+          for (const TruthVehicle& v : truth->vehicles) {
+            if (v.kind != "bus") continue;
+            const double d = v.AzimuthDistanceDeg(sig->second.azimuth_deg, heading[key.first]);
+            if (d < best) best = d, bus = &v;
+          }
+        }
+      }
+      std::vector<int> cats = {0};
+      if (bus != nullptr) {
+        const bool rig_moving = scene.Rig(tow - start_tow_s).speed_mps > kMovingSpeed_mps;
+        cats = CategoriesOf(*bus, rig_moving, o_.occluded_min_fraction);
+      } else if (!b) {
+        cats.push_back(kNoBusCategory);
+      } else {
+        ++sum_->blocked_unattributed;  // a blocked satellite whose bus is not in objects.csv
+      }
+      for (int cat : cats) {
+        NlosCategory& c = sum_->categories[cat];
+        c.true_positive += b && m;
+        c.false_positive += m && !b;
+        c.false_negative += b && !m;
+      }
+    }
+    by_time_.clear();
+    return Status::Ok();
+  }
+
+  bool Matches(const perception::Detection& d, const TruthVehicle& v) const {
+    return (d.extended.center_m.head<2>() - v.center).norm() < o_.match_distance_m ||
+           v.Contains(d.box.center_m.head<2>(), o_.match_margin_m);
+  }
+
+  void ScoreDetections(const perception::DetectionResult& det, const std::vector<TruthVehicle>& truth, bool rig_moving,
+                       SceneResult* r) {
+    for (const TruthVehicle& v : truth) {
+      if (v.kind != "bus" || v.visible_points < o_.min_visible_points) continue;
+      bool found = false;
+      for (const perception::Detection& d : det.detections) found = found || (d.bus && Matches(d, v));
+      ++r->bus_scans;
+      r->bus_scans_detected += found;
+      for (size_t k = 0; k + 1 < o_.distance_bins_m.size(); ++k) {
+        if (v.distance_m >= o_.distance_bins_m[k] && v.distance_m < o_.distance_bins_m[k + 1]) {
+          sum_->by_distance[k].detected.successes += found;
+          ++sum_->by_distance[k].detected.trials;
+        }
+      }
+      if (v.distance_m < 8.0) {
+        sum_->within_8m.successes += found;
+        ++sum_->within_8m.trials;
+        for (int cat : CategoriesOf(v, rig_moving, o_.occluded_min_fraction)) {
+          if (cat >= 1 && cat <= 3) continue;  // distance: the bins
+          sum_->by_category[cat].detected.successes += found;
+          ++sum_->by_category[cat].detected.trials;
+        }
+      }
+    }
+    for (const perception::Detection& d : det.detections) {
+      if (!d.bus) continue;
+      bool real = false;
+      for (const TruthVehicle& v : truth) real = real || (v.kind == "bus" && Matches(d, v));
+      r->false_buses += !real;
+    }
+  }
+
+  const MonteCarloOptions& o_;
+  MonteCarloSummary* sum_;
+  std::map<int64_t, const ScanTruth*> by_time_;
+  std::vector<double> mode_sum_, mode_sq_;
+};
+
+}  // namespace
+
+Result<MonteCarloSummary> RunMonteCarlo(const MonteCarloOptions& options, std::FILE* log) {
+  using R = Result<MonteCarloSummary>;
+  const auto t_start = Clock::now();
+  const std::string invalid = options.Validate();
+  if (!invalid.empty()) return R::Error(invalid);
+  auto family = sim::ReadScenarioFile(options.scenario);
+  if (!family.ok()) return family.status();
+  sim::ScenarioOptions base = family.value();
+  for (const std::string& item : options.set) {
+    const Status st = sim::ApplyScenarioFlag(item, "--set: ", 0, &base);
+    if (!st.ok()) return st;
+  }
+  if (!base.family.enabled) return R::Error(options.scenario + ": not a scene family (no --family=random_street)");
+  if (!base.lidar) return R::Error(options.scenario + ": the family writes no LiDAR scans (--lidar=false)");
+  if (!MakeDirs(options.out_dir + "/scenes")) return R::Error(options.out_dir + "/scenes: cannot create the directory");
+
+  MonteCarloSummary sum;
+  for (const char* name : kCategories) sum.categories.push_back(NlosCategory{name, 0, 0, 0});
+  for (size_t k = 0; k + 1 < options.distance_bins_m.size(); ++k) {
+    sum.by_distance.push_back(DetectionBin{Fmt("%g-%g m", options.distance_bins_m[k], options.distance_bins_m[k + 1]), {}});
+  }
+  for (const char* name : kCategories) sum.by_category.push_back(DetectionBin{name, {}});
+  sum.modes = options.modes;
+  sum.mode_epochs.assign(options.modes.size(), 0);
+  SceneRun run(options, &sum);
+  run.Prepare();
+  for (uint64_t seed = options.first_seed; seed <= options.last_seed; ++seed) {
+    auto scene = run.Run(base, seed);
+    if (!scene.ok()) return R::Error("seed " + std::to_string(seed) + ": " + scene.message());
+    const SceneResult& r = scene.value();
+    sum.simulate_s += r.simulate_s;
+    sum.solve_s += r.solve_s;
+    sum.detect_s += r.detect_s;
+    if (log != nullptr) {
+      std::fprintf(log,
+                   "seed %llu (%s, %s, LiDAR %.2f m, %d bus%s): NLOS %d/%d marked true, %d blocked; buses detected "
+                   "in %d/%d scans, %d false; %s %.2f s, solve %.2f s, score %.2f s\n",
+                   static_cast<unsigned long long>(seed), r.name.c_str(), r.rig.c_str(), r.lidar_height_m, r.buses,
+                   r.buses == 1 ? "" : "es", r.true_positive, r.marked, r.blocked, r.bus_scans_detected, r.bus_scans,
+                   r.false_buses, r.reused_log ? "log reused" : "simulate", r.simulate_s, r.solve_s, r.detect_s);
+      std::fflush(log);
+    }
+    sum.scenes.push_back(r);
+  }
+  run.Finish();
+  sum.total_s = Seconds(t_start, Clock::now());
+  const Status st = WriteMonteCarloOutputs(options, sum);
+  if (!st.ok()) return st;
+  return sum;
+}
+
+std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloSummary& s) {
+  std::string out;
+  const Proportion precision{s.nlos_true_positive, s.nlos_marked}, recall{s.nlos_true_positive, s.nlos_blocked};
+  out += Fmt("Monte-Carlo over %zu scenes of %s (seeds %llu-%llu), NLOS method %s\n", s.scenes.size(),
+             o.scenario.c_str(), static_cast<unsigned long long>(o.first_seed),
+             static_cast<unsigned long long>(o.last_seed), o.nlos_method.c_str());
+  out += Fmt("NLOS marks vs blocked.csv: precision %s, recall %s (marked %d, blocked %d, true %d; %d epochs, %d "
+             "served by a scan)\n\n",
+             Cell(precision).c_str(), Cell(recall).c_str(), s.nlos_marked, s.nlos_blocked, s.nlos_true_positive,
+             s.nlos_epochs, s.lidar_epochs);
+  out += Fmt("%-16s %7s %7s %7s  %-22s  %-22s\n", "category", "true", "false+", "false-", "precision [95% Wilson]",
+             "recall [95% Wilson]");
+  for (const NlosCategory& c : s.categories) {
+    out += Fmt("%-16s %7d %7d %7d  %-22s  %-22s\n", c.name.c_str(), c.true_positive, c.false_positive, c.false_negative,
+               Cell(c.precision()).c_str(), Cell(c.recall()).c_str());
+  }
+  if (s.blocked_unattributed > 0) {
+    out += Fmt("(%d blocked satellite-epochs whose bus has no row in objects.csv: in \"all\" only)\n",
+               s.blocked_unattributed);
+  }
+  out += Fmt("\nBus detection per scan (buses with >= %d visible points; detected: a bus detection on it)\n",
+             o.min_visible_points);
+  out += Fmt("%-16s %7s %7s  %-22s\n", "distance", "buses", "found", "rate [95% Wilson]");
+  for (const DetectionBin& b : s.by_distance) {
+    out += Fmt("%-16s %7d %7d  %-22s\n", b.name.c_str(), b.detected.trials, b.detected.successes,
+               Cell(b.detected).c_str());
+  }
+  out += Fmt("%-16s %7d %7d  %-22s\n", "within 8 m", s.within_8m.trials, s.within_8m.successes,
+             Cell(s.within_8m).c_str());
+  out += "within 8 m by category:\n";
+  for (const DetectionBin& b : s.by_category) {
+    if (b.detected.trials == 0) continue;
+    out += Fmt("%-16s %7d %7d  %-22s\n", b.name.c_str(), b.detected.trials, b.detected.successes,
+               Cell(b.detected).c_str());
+  }
+  out += Fmt("false buses: %d in %d scans\n\n", s.false_buses, s.scans);
+  for (size_t k = 0; k < s.modes.size(); ++k) {
+    out += Fmt("%-12s mean 3D error %.2f m, RMS %.2f m over %d epochs\n", s.modes[k].c_str(), s.mode_mean_3d_m[k],
+               s.mode_rms_3d_m[k], s.mode_epochs[k]);
+  }
+  const double n = std::max<size_t>(s.scenes.size(), 1);
+  out += Fmt("time: %.1f s (simulate %.1f s, solve %.1f s, detect and score %.1f s; %.2f s a scene)\n", s.total_s,
+             s.simulate_s, s.solve_s, s.detect_s, s.total_s / n);
+  if (s.scans_not_removed > 0) out += Fmt("warning: %d scans could not be deleted\n", s.scans_not_removed);
+  return out;
+}
+
+Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummary& s) {
+  // summary.json: the single log's "nlos" keys, then the tables.
+  auto json = OutputFile::Open(o.out_dir + "/summary.json");
+  if (!json.ok()) return json.status();
+  std::FILE* f = json.value()->get();
+  const Proportion precision{s.nlos_true_positive, s.nlos_marked}, recall{s.nlos_true_positive, s.nlos_blocked};
+  std::fprintf(f, "{\n  \"scenario\": \"%s\",\n  \"seeds\": \"%llu-%llu\",\n  \"scenes\": %zu,\n  \"nlos_method\": \"%s\",\n",
+               o.scenario.c_str(), static_cast<unsigned long long>(o.first_seed),
+               static_cast<unsigned long long>(o.last_seed), s.scenes.size(), o.nlos_method.c_str());
+  std::fprintf(f,
+               "  \"nlos\": {\"precision\": %.6f, \"recall\": %.6f, \"marked\": %d, \"blocked\": %d, "
+               "\"true_positive\": %d, \"epochs\": %d, \"lidar_epochs\": %d, \"precision_low\": %.6f, "
+               "\"precision_high\": %.6f, \"recall_low\": %.6f, \"recall_high\": %.6f},\n",
+               precision.rate(), recall.rate(), s.nlos_marked, s.nlos_blocked, s.nlos_true_positive, s.nlos_epochs,
+               s.lidar_epochs, precision.low(), precision.high(), recall.low(), recall.high());
+  std::fprintf(f, "  \"nlos_categories\": {\n");
+  for (size_t i = 0; i < s.categories.size(); ++i) {
+    const NlosCategory& c = s.categories[i];
+    std::fprintf(f, "    \"%s\": {\"true_positive\": %d, \"false_positive\": %d, \"false_negative\": %d, "
+                 "\"precision\": %s, \"recall\": %s}%s\n",
+                 c.name.c_str(), c.true_positive, c.false_positive, c.false_negative,
+                 JsonProportion(c.precision()).c_str(), JsonProportion(c.recall()).c_str(),
+                 i + 1 < s.categories.size() ? "," : "");
+  }
+  std::fprintf(f, "  },\n  \"nlos_blocked_unattributed\": %d,\n", s.blocked_unattributed);
+  std::fprintf(f, "  \"detection\": {\"min_visible_points\": %d, \"scans\": %d, \"false_buses\": %d, "
+               "\"within_8m\": %s,\n    \"by_distance\": [\n",
+               o.min_visible_points, s.scans, s.false_buses, JsonProportion(s.within_8m).c_str());
+  for (size_t k = 0; k < s.by_distance.size(); ++k) {
+    std::fprintf(f, "      {\"min_m\": %g, \"max_m\": %g, \"detected\": %s}%s\n", o.distance_bins_m[k],
+                 o.distance_bins_m[k + 1], JsonProportion(s.by_distance[k].detected).c_str(),
+                 k + 1 < s.by_distance.size() ? "," : "");
+  }
+  std::fprintf(f, "    ],\n    \"within_8m_by_category\": {");
+  bool first = true;
+  for (const DetectionBin& b : s.by_category) {
+    if (b.detected.trials == 0) continue;
+    std::fprintf(f, "%s\n      \"%s\": %s", first ? "" : ",", b.name.c_str(), JsonProportion(b.detected).c_str());
+    first = false;
+  }
+  std::fprintf(f, "\n    }\n  },\n  \"modes\": {");
+  for (size_t k = 0; k < s.modes.size(); ++k) {
+    std::fprintf(f, "%s\n    \"%s\": {\"truth_epochs\": %d, \"mean_3d_m\": %.4f, \"rms_3d_m\": %.4f}", k ? "," : "",
+                 s.modes[k].c_str(), s.mode_epochs[k], s.mode_mean_3d_m[k], s.mode_rms_3d_m[k]);
+  }
+  std::fprintf(f, "\n  },\n  \"time_s\": {\"simulate\": %.3f, \"solve\": %.3f, \"detect\": %.3f, \"total\": %.3f}\n}\n",
+               s.simulate_s, s.solve_s, s.detect_s, s.total_s);
+  Status st = json.value()->Close();
+  if (!st.ok()) return st;
+
+  // montecarlo.csv: one row per scene.
+  auto csv = OutputFile::Open(o.out_dir + "/montecarlo.csv");
+  if (!csv.ok()) return csv.status();
+  f = csv.value()->get();
+  std::fputs("seed,name,rig,lidar_height_m,rig_speed_mps,buses,scans,bus_scans,bus_scans_detected,false_buses,blocked,"
+             "marked,true_positive",
+             f);
+  for (const std::string& m : o.modes) std::fprintf(f, ",%s_mean_3d_m", m.c_str());
+  std::fputs(",log_reused,simulate_s,solve_s,detect_s\n", f);
+  for (const SceneResult& r : s.scenes) {
+    std::fprintf(f, "%llu,%s,%s,%.2f,%.2f,%d,%d,%d,%d,%d,%d,%d,%d", static_cast<unsigned long long>(r.seed),
+                 r.name.c_str(), r.rig.c_str(), r.lidar_height_m, r.rig_speed_mps, r.buses, r.scans, r.bus_scans,
+                 r.bus_scans_detected, r.false_buses, r.blocked, r.marked, r.true_positive);
+    for (double e : r.mode_mean_3d_m) {
+      if (std::isfinite(e)) std::fprintf(f, ",%.3f", e);
+      else std::fputs(",", f);
+    }
+    std::fprintf(f, ",%d,%.3f,%.3f,%.3f\n", r.reused_log ? 1 : 0, r.simulate_s, r.solve_s, r.detect_s);
+  }
+  st = csv.value()->Close();
+  if (!st.ok()) return st;
+  auto table = OutputFile::Open(o.out_dir + "/table.txt");
+  if (!table.ok()) return table.status();
+  std::fputs(FormatMonteCarloTables(o, s).c_str(), table.value()->get());
+  return table.value()->Close();
+}
+
+}  // namespace skygraph

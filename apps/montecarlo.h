@@ -1,0 +1,122 @@
+// The Monte-Carlo experiment over the random scene family (issue 8,
+// section 5; docs/simulator.md "The Monte-Carlo experiment"): for every seed
+// of a range, the family draws a scene, the simulator writes its log, the
+// solve run marks NLOS satellites from the log's LiDAR (RunSolve with
+// nlos_method and a *_ne mode) and the detector's buses of every scan
+// (LidarNlosMarker::Detections) are matched to the truth of sim/objects.csv.
+// Scores are pooled over the scenes:
+//   - NLOS precision and recall against blocked.csv with 95 % Wilson
+//     intervals, overall and per category of the bus the satellite-epoch
+//     belongs to (the bus that blocks it; for a satellite marked but not
+//     blocked, the bus nearest to it in azimuth): the bus nearer than 3 m,
+//     3-8 m, farther; static or moving; rig static or moving; occluded or
+//     not; seen end-on or from the side. Categories come from the truth
+//     (sim/objects.csv, sim/signals.csv, the scenario), never the detector;
+//   - the detection rate of buses with enough visible points against their
+//     distance, and the false buses.
+// Outputs: DIR/summary.json (the single log's "nlos" keys plus the
+// tables), DIR/montecarlo.csv (one row per scene), DIR/table.txt, and per
+// scene DIR/scenes/seed_NNNN/{log,solve}.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "apps/lidar_nlos.h"
+#include "core/status.h"
+
+namespace skygraph {
+
+struct MonteCarloOptions {
+  std::string scenario;                  // the family's scenario file (config/scenarios/random_street.flags)
+  std::vector<std::string> set;          // scenario overrides, "name=value" each (skygraph_experiment --set)
+  uint64_t first_seed = 1;               // the scenes: one per seed in [first_seed, last_seed]
+  uint64_t last_seed = 200;
+  std::string out_dir;                   // created
+  std::vector<std::string> modes{"wls_esf", "wls_esf_ne"};  // solve modes; one must use the NLOS marks (*_ne)
+  std::string nlos_method = "geometric";  // perception's NLOS decision: paper | geometric
+  double elevation_mask_deg = 20.0;      // of the *_esf modes, degrees
+  double cn0_mask_dbhz = 20.0;           // of the *_esf modes, dB-Hz
+  LidarNlosOptions lidar;                // detection and NLOS decision (method is set from nlos_method)
+  bool reuse_logs = true;                // solve a scene's kept log again when it was drawn from the same flags
+  bool keep_scans = false;               // keep each scene's lidar/*.pcd (~130 MB a scene) after scoring
+  int min_visible_points = 200;          // detection is scored for buses with at least this many points in a scan
+  double occluded_min_fraction = 0.1;    // a bus is "occluded" when at least this part of its silhouette is hidden
+  double match_distance_m = 2.0;         // a detected bus is that bus when its extended centre is this close ...
+  double match_margin_m = 1.0;           // ... or its measured centre within its footprint grown by this, metres
+  std::vector<double> distance_bins_m{0.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 40.0, 70.0};  // detection rate bins, metres
+  std::string Validate() const;          // "" when valid
+};
+
+// k successes out of n with the 95 % Wilson score interval.
+struct Proportion {
+  int successes = 0;
+  int trials = 0;
+  double rate() const { return trials > 0 ? static_cast<double>(successes) / trials : 0.0; }
+  double low() const;
+  double high() const;
+};
+
+struct NlosCategory {
+  std::string name;
+  int true_positive = 0;   // marked and blocked
+  int false_positive = 0;  // marked, not blocked
+  int false_negative = 0;  // blocked, not marked
+  Proportion precision() const { return {true_positive, true_positive + false_positive}; }
+  Proportion recall() const { return {true_positive, true_positive + false_negative}; }
+};
+
+struct DetectionBin {
+  std::string name;        // "0-2 m", or a category
+  Proportion detected;     // scans x buses with >= min_visible_points, detected
+};
+
+struct SceneResult {
+  uint64_t seed = 0;
+  std::string name;        // random_street_<seed>
+  std::string rig;         // tripod | parked_car | moving_car
+  double lidar_height_m = 0.0;
+  double rig_speed_mps = 0.0;
+  int buses = 0;
+  int scans = 0;
+  int bus_scans = 0;       // bus x scan with >= min_visible_points
+  int bus_scans_detected = 0;
+  int false_buses = 0;
+  int blocked = 0, marked = 0, true_positive = 0;  // satellite-epochs (the solve run's score)
+  std::vector<double> mode_mean_3d_m;              // per mode, NaN when no epoch had truth
+  double simulate_s = 0.0, solve_s = 0.0, detect_s = 0.0;
+  bool reused_log = false;
+};
+
+struct MonteCarloSummary {
+  std::vector<SceneResult> scenes;
+  int nlos_marked = 0, nlos_blocked = 0, nlos_true_positive = 0, nlos_epochs = 0, lidar_epochs = 0;
+  std::vector<NlosCategory> categories;  // "all" first
+  std::vector<DetectionBin> by_distance;
+  std::vector<DetectionBin> by_category;
+  Proportion within_8m;                  // buses nearer than 8 m with >= min_visible_points
+  int scans = 0;
+  int false_buses = 0;                   // detected buses that are no true bus
+  int blocked_unattributed = 0;          // blocked satellite-epochs whose bus has no row in objects.csv (counted in "all")
+  int scans_not_removed = 0;             // scans that could not be deleted after scoring
+  std::vector<std::string> modes;
+  std::vector<int> mode_epochs;          // solved epochs with truth, pooled
+  std::vector<double> mode_mean_3d_m, mode_rms_3d_m;
+  double simulate_s = 0.0, solve_s = 0.0, detect_s = 0.0, total_s = 0.0;
+};
+
+// Runs the experiment and writes its outputs (summary.json, montecarlo.csv,
+// table.txt); progress lines go to *log (may be null).
+Result<MonteCarloSummary> RunMonteCarlo(const MonteCarloOptions& options, std::FILE* log);
+
+// The printed tables (what table.txt holds).
+std::string FormatMonteCarloTables(const MonteCarloOptions& options, const MonteCarloSummary& summary);
+// DIR/summary.json, DIR/montecarlo.csv, DIR/table.txt.
+Status WriteMonteCarloOutputs(const MonteCarloOptions& options, const MonteCarloSummary& summary);
+
+// "A-B" or "A" into a seed range; errors name the text.
+Status ParseSeedRange(const std::string& text, uint64_t* first, uint64_t* last);
+
+}  // namespace skygraph

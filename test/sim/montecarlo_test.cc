@@ -1,0 +1,185 @@
+// The Monte-Carlo experiment (apps/montecarlo.h): Wilson intervals of known
+// values, seed ranges, and a run over a few short scenes of the random
+// family whose outputs (summary.json, montecarlo.csv, table.txt) read back
+// and agree with each other: the "all" category is the overall score, the
+// distance, motion, occlusion and view categories partition it, the per-scene
+// rows add up to the totals, and a second run reuses the kept logs.
+#include "apps/montecarlo.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "core/file_util.h"
+
+namespace skygraph {
+namespace {
+
+std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) rows.push_back(SplitFields(line, ','));
+  return rows;
+}
+
+// The number after "key": in a JSON text, from position from on.
+double JsonNumber(const std::string& json, const std::string& key, size_t from = 0) {
+  const size_t at = json.find("\"" + key + "\": ", from);
+  EXPECT_NE(at, std::string::npos) << key;
+  if (at == std::string::npos) return -1.0;
+  return std::stod(json.substr(at + key.size() + 4));
+}
+
+TEST(MonteCarlo, WilsonIntervalsOfKnownValues) {
+  const Proportion half{5, 10};
+  EXPECT_NEAR(half.low(), 0.2366, 1e-4);
+  EXPECT_NEAR(half.high(), 0.7634, 1e-4);
+  const Proportion none{0, 10};
+  EXPECT_DOUBLE_EQ(none.low(), 0.0);
+  EXPECT_NEAR(none.high(), 0.2775, 1e-4);
+  const Proportion all{200, 200};
+  EXPECT_NEAR(all.low(), 0.9812, 1e-4);
+  EXPECT_DOUBLE_EQ(all.high(), 1.0);
+  const Proportion empty{0, 0};
+  EXPECT_DOUBLE_EQ(empty.low(), 0.0);
+  EXPECT_DOUBLE_EQ(empty.high(), 1.0);
+}
+
+TEST(MonteCarlo, SeedRanges) {
+  uint64_t a = 0, b = 0;
+  ASSERT_TRUE(ParseSeedRange("1-200", &a, &b).ok());
+  EXPECT_EQ(a, 1u);
+  EXPECT_EQ(b, 200u);
+  ASSERT_TRUE(ParseSeedRange("17", &a, &b).ok());
+  EXPECT_EQ(a, 17u);
+  EXPECT_EQ(b, 17u);
+  for (const char* bad : {"", "5-3", "a-b", "1-", "-4", "1-2-3"}) {
+    const Status st = ParseSeedRange(bad, &a, &b);
+    EXPECT_FALSE(st.ok()) << bad;
+    EXPECT_NE(st.message().find("expected a seed range"), std::string::npos) << st.message();
+  }
+}
+
+TEST(MonteCarlo, OptionsAreChecked) {
+  MonteCarloOptions o;
+  o.scenario = "x.flags";
+  o.out_dir = "/tmp/x";
+  EXPECT_EQ(o.Validate(), "");
+  o.modes = {"wls_esf"};
+  EXPECT_NE(o.Validate().find("uses the NLOS marks"), std::string::npos);
+  o.modes = {"wls_esf_ne"};
+  o.nlos_method = "guess";
+  EXPECT_NE(o.Validate().find("unknown NLOS method"), std::string::npos);
+  o.nlos_method = "paper";
+  o.distance_bins_m = {5.0, 2.0};
+  EXPECT_NE(o.Validate().find("ascending"), std::string::npos);
+}
+
+TEST(MonteCarlo, FewScenesProduceConsistentTables) {
+  MonteCarloOptions o;
+  o.scenario = std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/random_street.flags";
+  o.set = {"duration_s=5", "lidar_azimuth_step_deg=0.8"};
+  o.first_seed = 4;
+  o.last_seed = 6;
+  o.out_dir = ::testing::TempDir() + "/montecarlo";
+  o.min_visible_points = 50;
+  ASSERT_EQ(std::system(("rm -rf " + o.out_dir).c_str()), 0);
+  auto s = RunMonteCarlo(o, nullptr);
+  ASSERT_TRUE(s.ok()) << s.message();
+  ASSERT_EQ(s->scenes.size(), 3u);
+  EXPECT_EQ(s->scans, 3 * 50);
+  EXPECT_GT(s->nlos_blocked, 0);  // these seeds have bus-blocked satellites
+  // "all" is the overall score of the solve runs.
+  const NlosCategory& all = s->categories[0];
+  ASSERT_EQ(all.name, "all");
+  EXPECT_EQ(all.true_positive, s->nlos_true_positive);
+  EXPECT_EQ(all.true_positive + all.false_positive, s->nlos_marked);
+  EXPECT_EQ(all.true_positive + all.false_negative, s->nlos_blocked);
+  // Partitions of what belongs to a bus (everything but "no bus in range" and unattributed rows).
+  const auto total = [&](std::initializer_list<int> cats, int NlosCategory::*field) {
+    int n = 0;
+    for (int c : cats) n += s->categories[c].*field;
+    return n;
+  };
+  const NlosCategory& no_bus = s->categories.back();
+  ASSERT_EQ(no_bus.name, "no bus in range");
+  EXPECT_EQ(no_bus.true_positive + no_bus.false_negative, 0);  // blocked satellite-epochs always have their bus
+  EXPECT_EQ(s->blocked_unattributed, 0);
+  for (int NlosCategory::*field : {&NlosCategory::true_positive, &NlosCategory::false_positive,
+                                   &NlosCategory::false_negative}) {
+    const int owned = all.*field - no_bus.*field;
+    EXPECT_EQ(total({1, 2, 3}, field), owned);
+    EXPECT_EQ(total({4, 5}, field), owned);
+    EXPECT_EQ(total({6, 7}, field), owned);
+    EXPECT_EQ(total({8, 9}, field), owned);
+    EXPECT_EQ(total({10, 11}, field), owned);
+  }
+  // Detection: the distance bins add up to the per-scene counts.
+  int trials = 0, found = 0, scene_trials = 0, scene_found = 0, false_buses = 0;
+  for (const DetectionBin& b : s->by_distance) trials += b.detected.trials, found += b.detected.successes;
+  for (const SceneResult& r : s->scenes) {
+    scene_trials += r.bus_scans;
+    scene_found += r.bus_scans_detected;
+    false_buses += r.false_buses;
+    EXPECT_FALSE(r.reused_log);
+    EXPECT_EQ(r.scans, 50);
+  }
+  EXPECT_GT(scene_trials, 0);
+  EXPECT_EQ(trials, scene_trials);
+  EXPECT_EQ(found, scene_found);
+  EXPECT_EQ(false_buses, s->false_buses);
+  EXPECT_EQ(s->by_category[0].detected.trials, s->within_8m.trials);
+
+  // The outputs read back.
+  const std::string json = ReadWholeFile(o.out_dir + "/summary.json");
+  ASSERT_FALSE(json.empty());
+  const size_t nlos = json.find("\"nlos\": {");
+  ASSERT_NE(nlos, std::string::npos);
+  EXPECT_EQ(JsonNumber(json, "marked", nlos), s->nlos_marked);
+  EXPECT_EQ(JsonNumber(json, "blocked", nlos), s->nlos_blocked);
+  EXPECT_EQ(JsonNumber(json, "true_positive", nlos), s->nlos_true_positive);
+  EXPECT_NEAR(JsonNumber(json, "recall", nlos), static_cast<double>(s->nlos_true_positive) / s->nlos_blocked, 1e-6);
+  EXPECT_EQ(JsonNumber(json, "scenes"), 3.0);
+  for (const char* key : {"\"nlos_categories\"", "\"bus < 3 m\"", "\"end-on\"", "\"by_distance\"", "\"within_8m\"",
+                          "\"wls_esf_ne\"", "\"lidar_epochs\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  const auto rows = ReadCsv(o.out_dir + "/montecarlo.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0][0], "seed");
+  EXPECT_EQ(rows[1][0], "4");
+  EXPECT_EQ(rows[1][1], "random_street_4");
+  int blocked = 0;
+  for (size_t i = 1; i < rows.size(); ++i) blocked += std::stoi(rows[i][10]);
+  EXPECT_EQ(blocked, s->nlos_blocked);
+  const std::string table = ReadWholeFile(o.out_dir + "/table.txt");
+  EXPECT_NE(table.find("precision [95% Wilson]"), std::string::npos);
+  EXPECT_NE(table.find("within 8 m"), std::string::npos);
+  EXPECT_EQ(table, FormatMonteCarloTables(o, s.value()));
+  // The scans are gone (not kept), so a second run simulates again; with
+  // keep_scans the third run reuses the logs and scores the same.
+  EXPECT_FALSE(IsFile(o.out_dir + "/scenes/seed_0004/log/lidar/000000.pcd"));
+  o.keep_scans = true;
+  auto second = RunMonteCarlo(o, nullptr);
+  ASSERT_TRUE(second.ok()) << second.message();
+  EXPECT_FALSE(second->scenes[0].reused_log);
+  auto third = RunMonteCarlo(o, nullptr);
+  ASSERT_TRUE(third.ok()) << third.message();
+  EXPECT_TRUE(third->scenes[0].reused_log);
+  EXPECT_EQ(third->nlos_true_positive, s->nlos_true_positive);
+  EXPECT_EQ(third->within_8m.successes, s->within_8m.successes);
+}
+
+TEST(MonteCarlo, NotAFamilyIsAnError) {
+  MonteCarloOptions o;
+  o.scenario = std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/busstop_static.flags";
+  o.out_dir = ::testing::TempDir() + "/montecarlo_bad";
+  auto s = RunMonteCarlo(o, nullptr);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("not a scene family"), std::string::npos) << s.message();
+}
+
+}  // namespace
+}  // namespace skygraph
