@@ -32,7 +32,8 @@ std::string WriteScenario(const std::string& name, const std::string& extra) {
 }
 
 TEST(Scenario, ShippedScenariosAreValid) {
-  for (const char* name : {"busstop_static.flags", "street_dynamic.flags", "open_sky.flags"}) {
+  for (const char* name : {"busstop_static.flags", "street_dynamic.flags", "open_sky.flags", "paper_static.flags",
+                           "overtaking.flags", "random_street.flags"}) {
     auto o = ReadScenarioFile(Config(name));
     ASSERT_TRUE(o.ok()) << name << ": " << o.message();
     EXPECT_EQ(o->source, Config(name));
@@ -49,6 +50,27 @@ TEST(Scenario, ShippedScenariosAreValid) {
   EXPECT_GE(busstop->lidar_height_m, 1.8);
   EXPECT_LE(busstop->lidar_height_m, 2.1);
   EXPECT_GT(busstop->antenna_in_lidar_m.z(), 0.0);
+  // The paper's setup: a tripod, the LiDAR below 1 m, the bus's near side 2 m away.
+  auto paper = ReadScenarioFile(Config("paper_static.flags"));
+  ASSERT_TRUE(paper.ok());
+  EXPECT_FALSE(paper->rig_car);
+  EXPECT_LT(paper->lidar_height_m, 1.0);
+  ASSERT_EQ(paper->vehicles[0].type, VehicleType::kBus);
+  EXPECT_NEAR(paper->vehicles[0].lateral_m - 0.5 * paper->bus_size_m.y() - paper->rig_lateral_m, 2.0, 1e-9);
+  // Overtaking: a moving car, buses in the kerb lane 2.3 m from the LiDAR, raw scans, every scan.
+  auto overtaking = ReadScenarioFile(Config("overtaking.flags"));
+  ASSERT_TRUE(overtaking.ok());
+  EXPECT_GT(overtaking->rig_speed_mps, 0.0);
+  EXPECT_TRUE(overtaking->lidar_distortion);
+  EXPECT_EQ(overtaking->lidar_keep_every, 1);
+  int passing = 0;
+  for (const VehicleSpec& v : overtaking->vehicles) {
+    if (v.type != VehicleType::kBus) continue;
+    ++passing;
+    EXPECT_GT(v.speed_mps, overtaking->rig_speed_mps);
+    EXPECT_NEAR(v.lateral_m - 0.5 * overtaking->bus_size_m.y() - overtaking->rig_lateral_m, 2.3, 1e-9);
+  }
+  EXPECT_EQ(passing, 5);
 }
 
 TEST(Scenario, ValidTestScenarioParses) {
