@@ -3,8 +3,9 @@
 // that of its column's azimuth in the turn; a static wall seen from a moving
 // car is smeared by v * dt in the raw scan and straight again after ideal
 // deskewing with the known motion; silhouettes and visible counts of
-// vehicles follow occlusion; a scene where nothing moves gives the same scan
-// with and without distortion.
+// vehicles follow occlusion; the returns of the rig's own car are exactly
+// those inside rig.flags' ego box; a scene where nothing moves gives the
+// same scan with and without distortion.
 #include "apps/sim/lidar.h"
 
 #include <cmath>
@@ -243,6 +244,37 @@ TEST(Lidar, SilhouetteAndVisiblePointsFollowOcclusion) {
   const double hidden = 1.0 - static_cast<double>(r.vehicle_points[0]) / r.vehicle_silhouette[0];
   EXPECT_GT(hidden, 0.03);
   EXPECT_LT(hidden, 0.5);
+}
+
+TEST(Lidar, TheRigsOwnCarIsExactlyWhatTheEgoBoxHolds) {
+  for (const double mount_x : {0.0, 2.45}) {  // on the roof, on the front bumper
+    ScenarioOptions o = Street();
+    o.lidar_mount_x_m = mount_x;
+    o.lidar_height_m = mount_x > 0.0 ? 0.9 : 1.95;
+    o.rig_speed_mps = 6.0;
+    const Scene scene(o);
+    const auto box = scene.EgoBoxInLidar(0.1);
+    ASSERT_TRUE(box.has_value());
+    LidarScanner scanner(scene, LidarOptionsOf(o));
+    const LidarReturns& r = scanner.Scan(1.0);
+    int ego = 0, others_inside = 0;
+    for (size_t i = 0; i < r.range_m.size(); ++i) {
+      const Eigen::Vector3d p = (r.range_m[i] * r.dir_lidar[i]).cast<double>();
+      const bool inside = (p.array() >= box->first.array()).all() && (p.array() <= box->second.array()).all();
+      if (r.kind[i] == ObjectKind::kEgoCar) {
+        ++ego;
+        EXPECT_TRUE(inside) << p.transpose();
+      } else {
+        others_inside += inside;
+      }
+    }
+    // On the roof the LiDAR sees the back of the roof beyond its 1 m blind
+    // radius; on the bumper the car's front is within it and its sides face away.
+    if (mount_x == 0.0) {
+      EXPECT_GT(ego, 100);
+    }
+    EXPECT_EQ(others_inside, 0) << "mount " << mount_x;
+  }
 }
 
 TEST(Lidar, NothingMovesSameScanWithAndWithoutDistortion) {
