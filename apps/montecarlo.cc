@@ -225,7 +225,8 @@ namespace {
 // One scene: draw, simulate (or reuse), solve with the LiDAR marks, score.
 class SceneRun {
  public:
-  SceneRun(const MonteCarloOptions& options, MonteCarloSummary* summary) : o_(options), sum_(summary) {}
+  SceneRun(const MonteCarloOptions& options, MonteCarloSummary* summary)
+      : o_(options), sum_(summary), mode_sum_(options.modes.size(), 0.0), mode_sq_(options.modes.size(), 0.0) {}
 
   Result<SceneResult> Run(const sim::ScenarioOptions& family, uint64_t seed) {
     SceneResult r;
@@ -329,17 +330,13 @@ class SceneRun {
     return r;
   }
 
+  // The pooled errors of the modes, after the last scene.
   void Finish() {
     for (size_t k = 0; k < sum_->modes.size(); ++k) {
       const int n = sum_->mode_epochs[k];
       sum_->mode_mean_3d_m.push_back(n > 0 ? mode_sum_[k] / n : std::nan(""));
       sum_->mode_rms_3d_m.push_back(n > 0 ? std::sqrt(mode_sq_[k] / n) : std::nan(""));
     }
-  }
-
-  void Prepare() {
-    mode_sum_.assign(o_.modes.size(), 0.0);
-    mode_sq_.assign(o_.modes.size(), 0.0);
   }
 
  private:
@@ -515,7 +512,6 @@ Result<MonteCarloSummary> RunMonteCarlo(const MonteCarloOptions& options, std::F
   sum.modes = options.modes;
   sum.mode_epochs.assign(options.modes.size(), 0);
   SceneRun run(options, &sum);
-  run.Prepare();
   for (uint64_t seed = options.first_seed; seed <= options.last_seed; ++seed) {
     auto scene = run.Run(base, seed);
     if (!scene.ok()) return R::Error("seed " + std::to_string(seed) + ": " + scene.message());

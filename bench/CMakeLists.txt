@@ -21,3 +21,9 @@ add_executable(bench_window window_bench.cc)
 target_link_libraries(bench_window PRIVATE skygraph_factors benchmark::benchmark)
 target_include_directories(bench_window PRIVATE ${PROJECT_SOURCE_DIR})
 skygraph_target_options(bench_window)
+
+# The simulator's LiDAR per scan: the swept 2.5-D column cast against a 3-D ray cast of a frozen snapshot (issue 8).
+add_executable(bench_simulator simulator_bench.cc)
+target_link_libraries(bench_simulator PRIVATE skygraph_sim benchmark::benchmark)
+target_compile_definitions(bench_simulator PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+skygraph_target_options(bench_simulator)
