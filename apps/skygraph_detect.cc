@@ -17,12 +17,14 @@
 #include <string>
 #include <vector>
 
-#include <gflags/gflags.h>
-#include <glog/logging.h>
-
+#include "apps/flags/lidar_nlos_flags.h"
+#include "apps/flags/measurement_flags.h"
+#include "apps/flags/program.h"
+#include "apps/flags/snapshot_flags.h"
 #include "apps/lidar_nlos.h"
 #include "apps/log_reader.h"
 #include "core/constants.h"
+#include "core/file_util.h"
 #include "core/geodesy.h"
 #include "core/measurement.h"
 #include "core/rinex_nav.h"
@@ -30,33 +32,6 @@
 #include "core/snapshot_solver.h"
 #include "core/solution_io.h"
 #include "perception/scan_io.h"
-#include "core/file_util.h"
-
-DEFINE_string(input, "", "one scan (.pcd, KITTI .bin), a directory of scans, or a log directory");
-DEFINE_string(out, "", "output directory (created)");
-DEFINE_string(method, "geometric", "NLOS decision for a log: geometric (ray vs extended box) or paper (Algorithm 2)");
-DEFINE_double(match_tolerance_s, 0.05, "a scan serves the GNSS epoch within this time, seconds");
-DEFINE_string(cluster_method, "grid", "clusterer: grid (ours) or pcl (pcl::EuclideanClusterExtraction)");
-DEFINE_double(cluster_tolerance_m, 0.5, "Algorithm 1 search radius, metres");
-DEFINE_int32(min_cluster_points, 20, "smallest cluster kept, points");
-DEFINE_double(max_range_m, 60.0, "points farther (horizontally) are dropped, metres");
-DEFINE_string(ego_box_m, "-2.5,-2.5,-3,2.5,2.5,3", "the car's own returns: xmin,ymin,zmin,xmax,ymax,zmax in the LiDAR frame, metres");
-DEFINE_double(voxel_m, 0.0, "voxel grid edge before ground removal, metres (0: off)");
-DEFINE_double(ground_cell_m, 1.0, "ground grid cell, metres");
-DEFINE_double(ground_height_m, 0.25, "points this close above the local ground are ground, metres");
-DEFINE_string(bus_length_range_m, "10.5,14.5", "accepted measured length, metres");
-DEFINE_string(bus_width_range_m, "0,2.75", "accepted measured width, metres");
-DEFINE_string(bus_height_range_m, "2.0,5.0", "accepted measured height, metres");
-DEFINE_double(bus_max_bottom_m, 1.0, "a bus's lowest point is at most this above the local ground, metres");
-DEFINE_string(bus_size_m, "12.8,2.5,4.4", "real bus size for the extension (Hong Kong double-decker): length,width,height, metres");
-DEFINE_double(area_threshold_deg2, 10.0, "paper: S_threshold of Algorithm 2, square degrees of the skyplot (Table I)");
-DEFINE_double(snr_threshold_dbhz, 45.0, "paper: SNR_threshold, dB-Hz (Table I)");
-DEFINE_double(theta_threshold_deg, 5.0, "paper: theta_thres, degrees from an edge beam (Table I)");
-DEFINE_double(margin_deg, 0.5, "geometric: angular margin of the near-boundary state, degrees");
-DEFINE_string(antenna_in_lidar_m, "", "override rig.flags: antenna phase centre in the LiDAR frame x,y,z, metres");
-DEFINE_string(static_heading_deg, "", "override rig.flags: heading when pose.csv is absent, degrees clockwise from north");
-DEFINE_int32(max_skyplots, 50, "at most this many SVG skyplots (epochs with a bus), 0: none");
-DEFINE_int32(max_epochs, 0, "stop after this many GNSS epochs (0: all)");
 
 namespace skygraph {
 namespace {
@@ -70,61 +45,68 @@ std::string Basename(const std::string& p) {
   return s == std::string::npos ? p : p.substr(s + 1);
 }
 
-Result<LidarNlosOptions> OptionsFromFlags() {
-  using R = Result<LidarNlosOptions>;
-  LidarNlosOptions o;
-  o.method = FLAGS_method;
-  o.match_tolerance_s = FLAGS_match_tolerance_s;
-  perception::DetectorOptions& d = o.detector;
-  if (!perception::ParseClusterMethod(FLAGS_cluster_method, &d.cluster_method)) {
-    return R::Error("--cluster_method: expected grid or pcl");
-  }
-  d.cluster.tolerance_m = static_cast<float>(FLAGS_cluster_tolerance_m);
-  d.cluster.min_points = FLAGS_min_cluster_points;
-  d.crop.max_range_m = static_cast<float>(FLAGS_max_range_m);
-  auto ego = ParseNumberList("ego_box_m", FLAGS_ego_box_m, 6);
-  if (!ego.ok()) return ego.status();
-  for (int i = 0; i < 3; ++i) {
-    d.crop.ego_min_m[i] = static_cast<float>(ego.value()[i]);
-    d.crop.ego_max_m[i] = static_cast<float>(ego.value()[i + 3]);
-  }
-  d.voxel_m = static_cast<float>(FLAGS_voxel_m);
-  d.ground.cell_m = static_cast<float>(FLAGS_ground_cell_m);
-  d.ground.height_m = static_cast<float>(FLAGS_ground_height_m);
-  auto len = ParseNumberList("bus_length_range_m", FLAGS_bus_length_range_m, 2);
-  auto wid = ParseNumberList("bus_width_range_m", FLAGS_bus_width_range_m, 2);
-  auto hei = ParseNumberList("bus_height_range_m", FLAGS_bus_height_range_m, 2);
-  auto size = ParseNumberList("bus_size_m", FLAGS_bus_size_m, 3);
-  for (const auto* r : {&len, &wid, &hei, &size}) {
-    if (!r->ok()) return r->status();
-  }
-  d.bus.min_length_m = len.value()[0];
-  d.bus.max_length_m = len.value()[1];
-  d.bus.min_width_m = wid.value()[0];
-  d.bus.max_width_m = wid.value()[1];
-  d.bus.min_height_m = hei.value()[0];
-  d.bus.max_height_m = hei.value()[1];
-  d.bus.max_bottom_above_ground_m = FLAGS_bus_max_bottom_m;
-  d.bus_size.length_m = size.value()[0];
-  d.bus_size.width_m = size.value()[1];
-  d.bus_size.height_m = size.value()[2];
-  o.los.paper.area_threshold_deg2 = FLAGS_area_threshold_deg2;
-  o.los.paper.snr_threshold_dbhz = FLAGS_snr_threshold_dbhz;
-  o.los.paper.theta_threshold_deg = FLAGS_theta_threshold_deg;
-  o.los.margin_deg = FLAGS_margin_deg;
-  if (!FLAGS_antenna_in_lidar_m.empty()) {
-    auto a = ParseNumberList("antenna_in_lidar_m", FLAGS_antenna_in_lidar_m, 3);
-    if (!a.ok()) return a.status();
-    o.antenna_in_lidar_m = Eigen::Vector3d(a.value()[0], a.value()[1], a.value()[2]);
-  }
-  if (!FLAGS_static_heading_deg.empty()) {
-    auto h = ParseNumberList("static_heading_deg", FLAGS_static_heading_deg, 1);
-    if (!h.ok()) return h.status();
-    o.static_heading_deg = h.value()[0];
-  }
-  const std::string invalid = o.Validate();
-  if (!invalid.empty()) return R::Error(invalid);
-  return o;
+using flags::Field;
+
+// What skygraph_detect reads and writes.
+struct DetectIo {
+  std::string input;      // one scan, a directory of scans, or a log
+  std::string out;        // output directory
+  int max_skyplots = 50;  // at most this many SVG skyplots (epochs with a bus), 0: none
+  int max_epochs = 0;     // stop after this many GNSS epochs (0: all)
+};
+
+const flags::FlagGroup<DetectIo>& DetectIoFlags() {
+  static const flags::FlagGroup<DetectIo> group(
+      "skygraph_detect", "skygraph_detect: inputs and outputs",
+      {
+          Field("input", "one scan (.pcd, KITTI .bin), a directory of scans, or a log directory", &DetectIo::input),
+          Field("out", "output directory (created)", &DetectIo::out),
+          Field("max_skyplots", "at most this many SVG skyplots (epochs with a bus), 0: none", &DetectIo::max_skyplots),
+          Field("max_epochs", "stop after this many GNSS epochs (0: all)", &DetectIo::max_epochs),
+      });
+  return group;
+}
+
+// The receiver positions of a log's epochs come from the snapshot solver
+// (measurement and weighting groups); the marks from the LiDAR groups.
+const flags::Program& DetectProgram() {
+  static const flags::Program program{
+      "skygraph_detect",
+      "LiDAR bus detection and per-satellite NLOS marks on scans or a log (docs/skygraph_detect.md)",
+      "skygraph_detect --input=SCAN.pcd|SCAN.bin --out=OUT\n"
+      "skygraph_detect --input=DIR_OF_SCANS --out=OUT\n"
+      "skygraph_detect --input=LOG --out=OUT [--nlos_method=paper]",
+      flags::Concat({&DetectIoFlags(), &flags::MeasurementFlags(), &flags::SnapshotFlags()},
+                    flags::LidarMarkFlagGroups())};
+  return program;
+}
+
+// Everything a run needs from the flags (usage errors).
+struct DetectConfig {
+  DetectIo io;
+  MeasurementOptions measurement;
+  SnapshotOptions snapshot;  // wls_esf: the receiver position of each epoch
+  LidarNlosOptions lidar;
+};
+
+Result<DetectConfig> ConfigFromFlags() {
+  using R = Result<DetectConfig>;
+  DetectConfig c;
+  const Status st = DetectIoFlags().Apply(&c.io);
+  if (!st.ok()) return st;
+  if (c.io.input.empty() || c.io.out.empty()) return R::Error("--input and --out are required");
+  auto measurement = flags::MeasurementOptionsFromFlags();
+  if (!measurement.ok()) return measurement.status();
+  auto snapshot = flags::SnapshotOptionsFromFlags();
+  if (!snapshot.ok()) return snapshot.status();
+  auto lidar = flags::LidarMarkOptionsFromFlags(snapshot->paper.threshold_dbhz);
+  if (!lidar.ok()) return lidar.status();
+  if (lidar->nlos_method == "none") return R::Error("--nlos_method=none: skygraph_detect marks NLOS (auto, geometric or paper)");
+  c.measurement = measurement.value();
+  c.snapshot = snapshot.value();
+  c.snapshot.mode = SnapshotMode::kWlsEsf;
+  c.lidar = lidar->marker;
+  return c;
 }
 
 void WriteBox(std::FILE* f, const std::string& scan, const char* cls, const OrientedBox& b, int points, int extended) {
@@ -206,14 +188,14 @@ std::vector<std::string> ScanFiles(const std::string& dir) {
   return out;
 }
 
-int RunScans(const std::vector<std::string>& files, const LidarNlosOptions& o, std::FILE* boxes) {
-  perception::BusDetector detector(o.detector);
+int RunScans(const std::vector<std::string>& files, const DetectConfig& c, std::FILE* boxes) {
+  perception::BusDetector detector(c.lidar.detector);
   int buses = 0;
   for (const std::string& path : files) {
     auto scan = perception::ReadScan(path);
     if (!scan.ok()) {
       std::cerr << "skygraph_detect: " << scan.message() << "\n";
-      return 1;
+      return flags::kExitBadData;
     }
     if (scan.value().nonfinite_dropped > 0) {
       std::cerr << "warning: " << path << ": " << scan.value().nonfinite_dropped << " non-finite points dropped\n";
@@ -225,19 +207,19 @@ int RunScans(const std::vector<std::string>& files, const LidarNlosOptions& o, s
               << r.NumBuses() << " bus(es)\n";
   }
   std::cout << files.size() << " scan(s), " << buses << " bus detection(s)\n";
-  return 0;
+  return flags::kExitOk;
 }
 
-int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) {
-  auto paths = LocateLog(dir);
+int RunLog(const DetectConfig& c, std::FILE* boxes) {
+  auto paths = LocateLog(c.io.input);
   if (!paths.ok()) {
     std::cerr << "skygraph_detect: " << paths.message() << "\n";
-    return 1;
+    return flags::kExitBadData;
   }
-  auto marker_r = LidarNlosMarker::Open(paths.value(), o);
+  auto marker_r = LidarNlosMarker::Open(paths.value(), c.lidar);
   if (!marker_r.ok()) {
     std::cerr << "skygraph_detect: " << marker_r.message() << "\n";
-    return 1;
+    return flags::kExitBadData;
   }
   LidarNlosMarker& marker = *marker_r.value();
   // Every scan's boxes (each detected once; the marker reuses the cache).
@@ -246,7 +228,7 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
     auto det = marker.Detections(i);
     if (!det.ok()) {
       std::cerr << "skygraph_detect: " << det.message() << "\n";
-      return 1;
+      return flags::kExitBadData;
     }
     WriteBoxes(boxes, Basename(marker.scans()[i].path), *det.value());
     buses += det.value()->NumBuses();
@@ -257,36 +239,34 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
     auto t = Truth::ReadCsv(paths->truth);
     if (!t.ok()) {
       std::cerr << "skygraph_detect: " << t.message() << "\n";
-      return 1;
+      return flags::kExitBadData;
     }
     truth = std::make_unique<Truth>(std::move(t.value()));
   }
   auto nav = ReadRinexNavFiles(paths->nav);
   if (!nav.ok()) {
     std::cerr << "skygraph_detect: " << nav.message() << "\n";
-    return 1;
+    return flags::kExitBadData;
   }
   auto obs_r = RinexObsReader::Open(paths->obs);
   if (!obs_r.ok()) {
     std::cerr << "skygraph_detect: " << obs_r.message() << "\n";
-    return 1;
+    return flags::kExitBadData;
   }
   RinexObsReader& obs = *obs_r.value();
-  const MeasurementOptions mopt;
-  SnapshotOptions sopt;
-  sopt.mode = SnapshotMode::kWlsEsf;
-  const SnapshotSolver solver(sopt);
+  const MeasurementOptions& mopt = c.measurement;
+  const SnapshotSolver solver(c.snapshot);
   Eigen::Vector3d last = obs.header().approx_position_ecef_m;
-  std::FILE* nlos = std::fopen((FLAGS_out + "/nlos.csv").c_str(), "w");
+  std::FILE* nlos = std::fopen((c.io.out + "/nlos.csv").c_str(), "w");
   if (nlos == nullptr) {
-    std::cerr << "skygraph_detect: " << FLAGS_out << "/nlos.csv: cannot write\n";
-    return 1;
+    std::cerr << "skygraph_detect: " << c.io.out << "/nlos.csv: cannot write\n";
+    return flags::kExitBadData;
   }
   std::fputs("gps_week,gps_tow_s,sat,state,reason\n", nlos);
   int epochs = 0, matched = 0, no_position = 0, skyplots = 0, nlos_marks = 0;
   ObsEpoch epoch;
   while (obs.Next(&epoch)) {
-    if (FLAGS_max_epochs > 0 && epochs >= FLAGS_max_epochs) break;
+    if (c.io.max_epochs > 0 && epochs >= c.io.max_epochs) break;
     ++epochs;
     if (marker.MatchScan(epoch.time) < 0) continue;
     MeasurementSet set = BuildMeasurementSet(epoch, nav.value(), mopt);
@@ -306,7 +286,7 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
     if (!r.ok()) {
       std::cerr << "skygraph_detect: " << r.message() << "\n";
       std::fclose(nlos);
-      return 1;
+      return flags::kExitBadData;
     }
     if (!r.value()) continue;
     ++matched;
@@ -317,14 +297,14 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
                    LosStateName(m.state), reason.c_str());
       nlos_marks += m.state == LosState::kNlos ? 1 : 0;
     }
-    if (!marker.last().buses_enu.empty() && skyplots < FLAGS_max_skyplots) {
+    if (!marker.last().buses_enu.empty() && skyplots < c.io.max_skyplots) {
       char name[96];
       std::snprintf(name, sizeof(name), "/skyplot_%d_%.3f.svg", set.time.week(), set.time.tow_s());
-      const Status st = WriteSkyplot(FLAGS_out + name, marker.last());
+      const Status st = WriteSkyplot(c.io.out + name, marker.last());
       if (!st.ok()) {
         std::cerr << "skygraph_detect: " << st.message() << "\n";
         std::fclose(nlos);
-        return 1;
+        return flags::kExitBadData;
       }
       ++skyplots;
     }
@@ -332,65 +312,59 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
   const bool bad = std::ferror(nlos) != 0;
   if (std::fclose(nlos) != 0 || bad) {
     std::cerr << "skygraph_detect: nlos.csv: write error\n";
-    return 1;
+    return flags::kExitBadData;
   }
   for (const std::string& m : obs.stats().messages) std::cerr << "warning: " << m << "\n";
   std::cout << marker.scans().size() << " scan(s), " << buses << " bus detection(s); " << epochs << " epoch(s), "
             << matched << " with a scan, " << no_position << " without a position; " << nlos_marks
             << " NLOS mark(s); " << skyplots << " skyplot(s)\n";
-  return 0;
+  return flags::kExitOk;
 }
 
 int Main() {
-  if (FLAGS_input.empty() || FLAGS_out.empty()) {
-    std::cerr << "skygraph_detect: --input and --out are required\n";
-    return 2;
+  auto config = ConfigFromFlags();
+  if (!config.ok()) {
+    std::cerr << "skygraph_detect: " << config.message() << "\n";
+    return flags::kExitUsage;
   }
-  auto options = OptionsFromFlags();
-  if (!options.ok()) {
-    std::cerr << "skygraph_detect: " << options.message() << "\n";
-    return 2;
+  const DetectConfig& c = config.value();
+  if (!MakeDirs(c.io.out)) {
+    std::cerr << "skygraph_detect: " << c.io.out << ": cannot create the output directory\n";
+    return flags::kExitBadData;
   }
-  if (!MakeDirs(FLAGS_out)) {
-    std::cerr << "skygraph_detect: " << FLAGS_out << ": cannot create the output directory\n";
-    return 2;
+  const Status settings = flags::WriteEffectiveFlagFile(c.io.out + "/skygraph_detect.flags", DetectProgram());
+  if (!settings.ok()) {
+    std::cerr << "skygraph_detect: " << settings.message() << "\n";
+    return flags::kExitBadData;
   }
-  // The effective settings next to the outputs.
-  if (std::FILE* f = std::fopen((FLAGS_out + "/skygraph_detect.flags").c_str(), "w")) {
-    std::vector<gflags::CommandLineFlagInfo> flags;
-    gflags::GetAllFlags(&flags);
-    for (const auto& fl : flags) {
-      if (fl.filename.find("skygraph_detect") != std::string::npos) std::fprintf(f, "--%s=%s\n", fl.name.c_str(), fl.current_value.c_str());
-    }
-    std::fclose(f);
-  }
-  std::FILE* boxes = std::fopen((FLAGS_out + "/boxes.csv").c_str(), "w");
+  std::FILE* boxes = std::fopen((c.io.out + "/boxes.csv").c_str(), "w");
   if (boxes == nullptr) {
-    std::cerr << "skygraph_detect: " << FLAGS_out << "/boxes.csv: cannot write\n";
-    return 1;
+    std::cerr << "skygraph_detect: " << c.io.out << "/boxes.csv: cannot write\n";
+    return flags::kExitBadData;
   }
   std::fputs("scan,class,cx,cy,cz,yaw_rad,length_m,width_m,height_m,points,extended\n", boxes);
-  int rc = 0;
-  if (IsDir(FLAGS_input) && IsFile(FLAGS_input + "/gnss/obs.rnx")) {
-    rc = RunLog(FLAGS_input, options.value(), boxes);
-  } else if (IsDir(FLAGS_input)) {
-    const std::vector<std::string> files = ScanFiles(FLAGS_input);
+  int rc = flags::kExitOk;
+  const std::string& input = c.io.input;
+  if (IsDir(input) && IsFile(input + "/gnss/obs.rnx")) {
+    rc = RunLog(c, boxes);
+  } else if (IsDir(input)) {
+    const std::vector<std::string> files = ScanFiles(input);
     if (files.empty()) {
-      std::cerr << "skygraph_detect: " << FLAGS_input << ": no .pcd or .bin scan (and not a log: no gnss/obs.rnx)\n";
-      rc = 1;
+      std::cerr << "skygraph_detect: " << input << ": no .pcd or .bin scan (and not a log: no gnss/obs.rnx)\n";
+      rc = flags::kExitBadData;
     } else {
-      rc = RunScans(files, options.value(), boxes);
+      rc = RunScans(files, c, boxes);
     }
-  } else if (IsFile(FLAGS_input)) {
-    rc = RunScans({FLAGS_input}, options.value(), boxes);
+  } else if (IsFile(input)) {
+    rc = RunScans({input}, c, boxes);
   } else {
-    std::cerr << "skygraph_detect: " << FLAGS_input << ": no such file or directory\n";
-    rc = 2;
+    std::cerr << "skygraph_detect: " << input << ": no such file or directory\n";
+    rc = flags::kExitBadData;
   }
   const bool bad = std::ferror(boxes) != 0;
   if (std::fclose(boxes) != 0 || bad) {
     std::cerr << "skygraph_detect: boxes.csv: write error\n";
-    return 1;
+    return flags::kExitBadData;
   }
   return rc;
 }
@@ -398,9 +372,4 @@ int Main() {
 }  // namespace
 }  // namespace skygraph
 
-int main(int argc, char** argv) {
-  gflags::SetUsageMessage("skygraph_detect --input=SCAN|DIR|LOG --out=DIR [--method=geometric|paper] ...");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  google::InitGoogleLogging(argv[0]);
-  return skygraph::Main();
-}
+int main(int argc, char** argv) { return skygraph::flags::RunProgram(skygraph::DetectProgram(), argc, argv, skygraph::Main); }

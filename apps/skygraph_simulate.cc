@@ -2,60 +2,59 @@
 // from a scenario file (config/scenarios/*.flags). docs/simulator.md
 // describes the scenario flags and every modelled error.
 #include <iostream>
-#include <sstream>
 
-#include <gflags/gflags.h>
-#include <glog/logging.h>
-
+#include "apps/flags/program.h"
+#include "apps/flags/simulation_flags.h"
 #include "apps/sim/simulator.h"
-
-DEFINE_string(scenario, "", "scenario file (config/scenarios/*.flags)");
-DEFINE_string(out, "", "log directory to write (created)");
-DEFINE_int64(seed, -1, "random seed; -1 keeps the scenario's --seed");
-DEFINE_string(nav, "", "real RINEX navigation file instead of the synthetic constellation (scenario --nav)");
-DEFINE_string(set, "", "scenario flags overriding the file, '|' separated, e.g. \"duration_s=60|lidar=false\"");
 
 namespace skygraph {
 namespace {
 
+using flags::Field;
+
+struct SimulateIo {
+  std::string out;  // log directory to write
+};
+
+const flags::FlagGroup<SimulateIo>& SimulateIoFlags() {
+  static const flags::FlagGroup<SimulateIo> group(
+      "skygraph_simulate", "skygraph_simulate: output",
+      {Field("out", "log directory to write (created)", &SimulateIo::out)});
+  return group;
+}
+
+const flags::Program& SimulateProgram() {
+  static const flags::Program program{
+      "skygraph_simulate", "write a simulated log from a scenario file (docs/simulator.md)",
+      "skygraph_simulate --scenario=config/scenarios/busstop_static.flags --out=DIR [--seed=N] [--set=\"a=1|b=2\"]",
+      {&SimulateIoFlags(), &flags::ScenarioFlags()}};
+  return program;
+}
+
 int Main() {
-  if (FLAGS_scenario.empty() || FLAGS_out.empty()) {
-    std::cerr << "skygraph_simulate: give --scenario=FILE and --out=DIR\n";
-    return 2;
+  SimulateIo io;
+  const Status st = SimulateIoFlags().Apply(&io);
+  if (!st.ok() || io.out.empty()) {
+    std::cerr << "skygraph_simulate: " << (st.ok() ? "give --out=DIR" : st.message()) << "\n";
+    return flags::kExitUsage;
   }
-  auto options = sim::ReadScenarioFile(FLAGS_scenario);
-  if (!options.ok()) {
-    std::cerr << "skygraph_simulate: " << options.message() << "\n";
-    return 2;
+  auto o = flags::ScenarioFromFlags(SKYGRAPH_SOURCE_DIR);
+  if (!o.ok()) {
+    std::cerr << "skygraph_simulate: " << o.message() << "\n";
+    return flags::kExitUsage;
   }
-  sim::ScenarioOptions o = options.value();
-  std::stringstream ss(FLAGS_set);
-  std::string item;
-  while (std::getline(ss, item, '|')) {
-    if (item.empty()) continue;
-    const Status st = sim::ApplyScenarioFlag(item, "--set: ", 0, &o);
-    if (!st.ok()) {
-      std::cerr << "skygraph_simulate: " << st.message() << "\n";
-      return 2;
-    }
-  }
-  if (FLAGS_seed >= 0) o.seed = static_cast<uint64_t>(FLAGS_seed);
-  if (!FLAGS_nav.empty()) o.nav = FLAGS_nav;
-  auto report = sim::SimulateLog(o, FLAGS_out);
+  auto report = sim::SimulateLog(o.value(), io.out);
   if (!report.ok()) {
     std::cerr << "skygraph_simulate: " << report.message() << "\n";
-    return 1;
+    return flags::kExitBadData;
   }
-  std::cout << "skygraph_simulate: " << o.name << " -> " << FLAGS_out << ": " << report->Summary() << "\n";
-  return 0;
+  std::cout << "skygraph_simulate: " << o->name << " -> " << io.out << ": " << report->Summary() << "\n";
+  return flags::kExitOk;
 }
 
 }  // namespace
 }  // namespace skygraph
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("skygraph_simulate --scenario=config/scenarios/busstop_static.flags --out=DIR");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  google::InitGoogleLogging(argv[0]);
-  return skygraph::Main();
+  return skygraph::flags::RunProgram(skygraph::SimulateProgram(), argc, argv, skygraph::Main);
 }

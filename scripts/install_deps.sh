@@ -7,6 +7,7 @@ PACKAGES=(
   libceres-dev libeigen3-dev libpcl-dev
   libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev liblzf-dev rtklib
+  nlohmann-json3-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -11,12 +11,13 @@ target_link_libraries(skygraph_sim PUBLIC skygraph_core Eigen3::Eigen glog::glog
 skygraph_target_options(skygraph_sim)
 
 add_executable(skygraph_simulate ${PROJECT_SOURCE_DIR}/apps/skygraph_simulate.cc)
-target_link_libraries(skygraph_simulate PRIVATE skygraph_sim gflags glog::glog)
+target_link_libraries(skygraph_simulate PRIVATE skygraph_sim_flags)
 set_target_properties(skygraph_simulate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
+target_compile_definitions(skygraph_simulate PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 skygraph_target_options(skygraph_simulate)
 
 add_executable(skygraph_experiment ${PROJECT_SOURCE_DIR}/apps/skygraph_experiment.cc)
-target_link_libraries(skygraph_experiment PRIVATE skygraph_sim skygraph_apps gflags glog::glog)
+target_link_libraries(skygraph_experiment PRIVATE skygraph_sim_flags)
 set_target_properties(skygraph_experiment PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
 target_compile_definitions(skygraph_experiment PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 skygraph_target_options(skygraph_experiment)

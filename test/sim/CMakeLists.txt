@@ -6,5 +6,5 @@ skygraph_add_test(open_sky_test SOURCES open_sky_test.cc LIBS skygraph_sim skygr
 # The simulated scans through perception/ (BusDetector).
 skygraph_add_test(sim_perception_test SOURCES sim_perception_test.cc LIBS skygraph_sim skygraph_perception)
 # The experiment program end to end.
-skygraph_add_test(experiment_test SOURCES experiment_test.cc LIBS)
+skygraph_add_test(experiment_test SOURCES experiment_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(experiment_test skygraph_experiment)

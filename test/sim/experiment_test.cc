@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -68,10 +69,13 @@ TEST(Experiment, BusStopTableAndOutputs) {
     EXPECT_GE(recall, 0.9) << mode << "\n" << table;
     EXPECT_LT(MeanError(table, mode), 0.7 * MeanError(table, "wls_esf")) << mode << "\n" << table;
   }
-  const std::string summary = ReadAll(out + "/summary.json");
-  EXPECT_NE(summary.find("\"wls_esf_ne_oracle\""), std::string::npos);
-  EXPECT_NE(summary.find("\"availability\": 1.000000"), std::string::npos);
-  EXPECT_FALSE(ReadAll(out + "/experiment.json").empty());
+  const auto summary = nlohmann::json::parse(ReadAll(out + "/summary.json"));
+  ASSERT_TRUE(summary["modes"].contains("wls_esf_ne_oracle")) << summary.dump(2);
+  for (const auto& [mode, m] : summary["modes"].items()) EXPECT_EQ(m["availability"].get<double>(), 1.0) << mode;
+  EXPECT_EQ(summary["settings"]["perception"]["bus_size_m"], "12.8,2.5,4.4");
+  const auto experiment = nlohmann::json::parse(ReadAll(out + "/experiment.json"));
+  EXPECT_EQ(experiment["blocked_satellite_epochs"].get<int>(), 180);
+  EXPECT_EQ(experiment["rows"].size(), summary["modes"].size());
   EXPECT_FALSE(ReadAll(out + "/wls_esf.pos").empty());
   // Same scenario again: the log is reused.
   ASSERT_EQ(std::system(cmd.c_str()), 0) << ReadAll(out + ".stdout");

@@ -1,0 +1,54 @@
+#include "apps/flags/graph_flags.h"
+
+namespace skygraph::flags {
+
+const FlagGroup<GraphOptions>& GraphFlags() {
+  using G = GraphOptions;
+  static const FlagGroup<G> group(
+      "graph", "factor-graph modes fgo, window and their *_ne (factors/graph_options.h GraphOptions)",
+      {
+          Field("window_epochs", "window modes: epochs in the sliding window", &G::window_epochs),
+          Field("marginalize", "window modes: marginalise the oldest epoch into a prior (false: drop it)",
+                &G::marginalize),
+          Field("smoothed",
+                "window modes: report each epoch when it leaves the window (lag window_epochs-1) instead of in "
+                "real time",
+                &G::smoothed_output),
+          Choice("nlos_policy", "*_ne graph modes: drop NLOS satellites, or inflate their sigmas", NlosPolicyName,
+                 {NlosPolicy::kDrop, NlosPolicy::kInflate}, &G::nlos_policy),
+          Field("nlos_inflation", "--nlos_policy=inflate: factor on the sigma of NLOS pseudoranges and Dopplers",
+                &G::nlos_inflation),
+          Choice("robust_loss", "graph modes: loss on pseudorange and Doppler residuals: none, huber, cauchy",
+                 RobustLossName, {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}, &G::robust_loss),
+          Field("robust_scale", "graph modes: scale of the robust loss, in sigmas", &G::robust_scale),
+          Field("doppler", "graph modes: Doppler factors", &G::use_doppler),
+          Field("doppler_sigma_mps", "graph modes: sigma of a factor-1 Doppler range rate (eq. (8) scaled), m/s",
+                &G::doppler_sigma_mps),
+          Custom<G, std::string>(
+              "motion", "graph modes: motion model between epochs: cv (constant velocity), static, none",
+              [](const G& o) { return o.use_motion ? std::string(MotionModelName(o.motion)) : std::string("none"); },
+              [](const std::string& text, G* o) {
+                o->use_motion = text != "none";
+                if (o->use_motion && !ParseMotionModel(text, &o->motion)) {
+                  return Status::Error("expected cv, static or none");
+                }
+                return Status::Ok();
+              }),
+          Field("accel_psd_h", "graph modes: horizontal acceleration PSD, m^2/s^3 (static: random walk PSD)",
+                &G::accel_psd_h_m2ps3),
+          Field("accel_psd_v", "graph modes: vertical acceleration PSD, m^2/s^3", &G::accel_psd_v_m2ps3),
+          Field("clock_model", "graph modes: clock and clock-drift factors between epochs", &G::use_clock),
+          Field("clock_psd", "graph modes: receiver clock (and inter-system bias) random walk PSD, m^2/s",
+                &G::clock_psd_m2ps),
+          Field("clock_drift_psd", "graph modes: clock drift random walk PSD, m^2/s^3", &G::clock_drift_psd_m2ps3),
+          Field("clock_jump_m", "graph modes: a clock change this far from the drift prediction is a jump, m",
+                &G::clock_jump_m),
+          Field("max_coast_s", "graph modes: epochs without pseudoranges stay usable this long, s", &G::max_coast_s),
+          Field("max_solver_iterations", "graph modes: Ceres iterations per solve", &G::max_solver_iterations),
+      });
+  return group;
+}
+
+Result<GraphOptions> GraphOptionsFromFlags() { return OptionsFromFlags(GraphFlags()); }
+
+}  // namespace skygraph::flags

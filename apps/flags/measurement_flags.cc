@@ -1,0 +1,66 @@
+#include "apps/flags/measurement_flags.h"
+
+#include "core/file_util.h"
+
+namespace skygraph::flags {
+namespace {
+
+std::string Systems(const MeasurementOptions& o) {
+  std::string out;
+  for (int i = 0; i < kNumSystems; ++i) {
+    if (!o.systems[i]) continue;
+    if (!out.empty()) out += ',';
+    out += SystemLetter(static_cast<GnssSystem>(i));
+  }
+  return out;
+}
+
+Status SetSystems(const std::string& text, MeasurementOptions* o) {
+  o->systems.fill(false);
+  for (const std::string& s : SplitList(text, ',')) {
+    const auto sys = s.size() == 1 ? SystemFromLetter(s[0]) : std::nullopt;
+    if (!sys || s[0] == ' ') return Status::Error("unknown system '" + s + "' (G R E C J)");
+    o->systems[static_cast<int>(*sys)] = true;
+  }
+  return Status::Ok();
+}
+
+// A bool field spelled as two words.
+FlagSpec<MeasurementOptions> Switch(const char* name, const char* help, bool MeasurementOptions::*field,
+                                    const std::string& yes, const std::string& no) {
+  return Custom<MeasurementOptions, std::string>(
+      name, help, [=](const MeasurementOptions& o) { return o.*field ? yes : no; },
+      [=](const std::string& text, MeasurementOptions* o) {
+        if (text != yes && text != no) return Status::Error("expected " + yes + " or " + no);
+        o->*field = text == yes;
+        return Status::Ok();
+      });
+}
+
+}  // namespace
+
+const FlagGroup<MeasurementOptions>& MeasurementFlags() {
+  using M = MeasurementOptions;
+  static const FlagGroup<M> group(
+      "measurement", "measurement model (core/measurement.h MeasurementOptions)",
+      {
+          Custom<M, std::string>("systems", "satellite systems to use: G R E C J", Systems, SetSystems),
+          Choice("iono", "ionosphere model: klobuchar or none",
+                 std::vector<std::pair<std::string, IonoModel>>{{"klobuchar", IonoModel::kKlobuchar},
+                                                                {"none", IonoModel::kNone}},
+                 &M::iono),
+          Switch("beidou_iono", "Klobuchar coefficients for BeiDou: bds (its own when the nav file has them) or gps",
+                 &M::beidou_klobuchar, "bds", "gps"),
+          Switch("tropo", "troposphere model: saastamoinen or none", &M::troposphere, "saastamoinen", "none"),
+          Choice("group_delay",
+                 "satellite group delays: icd, or rtklib243 (as RTKLIB 2.4.3: Galileo BGD E5a/E1 for every message)",
+                 std::vector<std::pair<std::string, GroupDelayModel>>{{"icd", GroupDelayModel::kIcd},
+                                                                      {"rtklib243", GroupDelayModel::kRtklib243}},
+                 &M::group_delay),
+      });
+  return group;
+}
+
+Result<MeasurementOptions> MeasurementOptionsFromFlags() { return OptionsFromFlags(MeasurementFlags()); }
+
+}  // namespace skygraph::flags

@@ -1,0 +1,44 @@
+// The factor-graph modes behind the SolveMode interface
+// (docs/factor_graph.md): window / window_ne (WindowSolver, one estimate per
+// epoch in real time, or as each epoch leaves the window when smoothed) and
+// fgo / fgo_ne (BatchSolver over the whole log at the end). Every epoch's
+// states start at its snapshot solution (wls_esf; wls_esf_ne for *_ne).
+#pragma once
+
+#include <vector>
+
+#include "apps/snapshot_solve_mode.h"
+
+namespace skygraph {
+
+class WindowSolveMode : public SolveMode {
+ public:
+  WindowSolveMode(const GraphOptions& graph, const SnapshotOptions& init, const NavData& nav,
+                  const MeasurementOptions& measurement, const Eigen::Vector3d& start_ecef_m);
+  std::vector<ModeEpoch> AddEpoch(MeasurementSet* set) override;
+  std::vector<ModeEpoch> Finish() override;
+  bool has_dynamics() const override { return true; }
+  const Eigen::Vector3d& position() const override { return init_.position(); }
+
+ private:
+  ChainedSnapshotSolver init_;
+  WindowSolver window_;
+};
+
+class BatchSolveMode : public SolveMode {
+ public:
+  BatchSolveMode(const GraphOptions& graph, const SnapshotOptions& init, const NavData& nav,
+                 const MeasurementOptions& measurement, const Eigen::Vector3d& start_ecef_m);
+  std::vector<ModeEpoch> AddEpoch(MeasurementSet* set) override;  // keeps the epoch, returns nothing
+  std::vector<ModeEpoch> Finish() override;                       // solves the log
+  bool has_dynamics() const override { return true; }
+  const Eigen::Vector3d& position() const override { return init_.position(); }
+
+ private:
+  ChainedSnapshotSolver init_;
+  BatchSolver batch_;
+  std::vector<MeasurementSet> sets_;  // the log kept in memory
+  std::vector<EpochSolution> snapshots_;
+};
+
+}  // namespace skygraph

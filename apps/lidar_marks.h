@@ -1,0 +1,55 @@
+// The NLOS marks of the log's LiDAR in the solve pipeline (paper sections
+// III-IV): the satellites' directions from the antenna, then
+// LidarNlosMarker (the nearest scan's buses, Algorithm 1 and eq. (1)-(3),
+// extended as in Fig. 2, projected into the skyplot, Algorithm 2 or the
+// exact ray test), and one nlos.csv row per mark.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "apps/lidar_nlos.h"
+#include "apps/log_reader.h"
+#include "apps/solve_config.h"
+#include "core/file_util.h"
+#include "core/rinex_nav.h"
+#include "core/snapshot_solver.h"
+
+namespace skygraph {
+
+class LidarMarks {
+ public:
+  // nullptr when config.nlos_method is "" (no LiDAR marks). start_ecef_m:
+  // the observation header's approximate position (zero when absent).
+  static Result<std::unique_ptr<LidarMarks>> Open(const SolveConfig& config, const LogPaths& log,
+                                                  const NavData& nav, const Eigen::Vector3d& start_ecef_m);
+  // Marks the satellites of *set (its geometry is set from the antenna
+  // position first). An epoch without a position yet (no fix so far and no
+  // header position) gets its own snapshot solve, or no marks.
+  Status Mark(MeasurementSet* set);
+  // The sky of the next epoch is seen from this fix (kept when it is not one).
+  void SeeFrom(const Eigen::Vector3d& fix_ecef_m);
+  Status Close();  // nlos.csv
+
+  int applied() const { return applied_; }             // satellite-epochs marked NLOS
+  int epochs_served() const { return epochs_served_; }  // epochs a scan served
+  int scans_detected() const { return marker_->scans_detected(); }
+
+ private:
+  LidarMarks(std::unique_ptr<LidarNlosMarker> marker, const SolveConfig& config, const NavData& nav,
+             const Eigen::Vector3d& start_ecef_m);
+
+  std::unique_ptr<LidarNlosMarker> marker_;
+  std::unique_ptr<OutputFile> csv_;  // nlos.csv, when the run writes outputs
+  const NavData* nav_;
+  MeasurementOptions measurement_;
+  SnapshotSolver geometry_solver_;   // default options: a first fix when there is none
+  Eigen::Vector3d position_;         // where the skyplot is seen from
+  std::vector<LosMark> marks_;       // reused
+  int applied_ = 0;
+  int epochs_served_ = 0;
+};
+
+}  // namespace skygraph

@@ -1,0 +1,63 @@
+// The statistics of a solve run: per mode (availability, errors against the
+// truth, the paper's Table II columns), the input counts and the NLOS score;
+// summary.json (written with nlohmann-json; docs/skygraph_solve.md lists
+// every key and its unit) and the one-screen table.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/nlos_score.h"
+#include "core/rinex_nav.h"
+#include "core/rinex_obs.h"
+#include "core/solution_io.h"
+#include "core/status.h"
+
+namespace skygraph {
+
+struct ModeSummary {
+  std::string name;
+  int epochs = 0;
+  int solved = 0;
+  double availability = 0.0;
+  // Over epochs with truth.
+  int truth_epochs = 0;
+  int truth_solved = 0;
+  ErrorStats error_3d_m;
+  ErrorStats error_h_m;
+  double pct_3d_below_15m = 0.0;  // of solved epochs with truth
+  double pct_3d_below_30m = 0.0;
+  double pct_3d_above_40m = 0.0;
+  double time_s = 0.0;            // solver time of this mode
+};
+
+struct RunSummary {
+  std::vector<ModeSummary> modes;
+  RinexObsStats obs_stats;
+  RinexNavStats nav_stats;
+  int epochs = 0;
+  int nlos_marks_applied = 0;     // satellite-epochs marked NLOS before solving
+  int nlos_marks_unmatched = 0;   // marks whose satellite was not tracked at that epoch
+  int lidar_epochs = 0;           // epochs that a LiDAR scan served (nlos_method set)
+  int lidar_scans_detected = 0;   // scans run through the detector
+  bool has_nlos_score = false;    // the log has blocked.csv
+  NlosScore nlos;                 // marks vs blocked.csv (summary.json "nlos")
+  bool has_truth = false;
+  double read_time_s = 0.0;
+  double total_time_s = 0.0;
+};
+
+// summary.json's object: "modes", "input", "nlos" (with blocked.csv), "time_s".
+nlohmann::ordered_json SummaryJson(const RunSummary& summary);
+// Writes SummaryJson, with "settings" (the effective flags,
+// flags::SettingsJson) when settings is not null.
+Status WriteSummaryJson(const std::string& path, const RunSummary& summary,
+                        const nlohmann::ordered_json& settings = nullptr);
+// Writes any JSON document (2-space indent, newline at the end).
+Status WriteJsonFile(const std::string& path, const nlohmann::ordered_json& json);
+// The one-screen table of the summary.
+std::string FormatSummaryTable(const RunSummary& summary);
+
+}  // namespace skygraph
