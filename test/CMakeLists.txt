@@ -36,6 +36,10 @@ skygraph_add_test(rtklib_parity_test SOURCES apps/rtklib_parity_test.cc LIBS sky
 skygraph_add_test(log_reader_test SOURCES apps/log_reader_test.cc LIBS skygraph_apps)
 skygraph_add_test(solve_pipeline_test SOURCES apps/solve_pipeline_test.cc LIBS skygraph_apps)
 skygraph_add_test(nlos_score_test SOURCES apps/nlos_score_test.cc LIBS skygraph_apps)
+skygraph_add_test(flags_test SOURCES apps/flags_test.cc LIBS skygraph_sim_flags)
+# The programs as a user runs them (exit status, --help, config/ files).
+skygraph_add_test(programs_test SOURCES apps/programs_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(programs_test skygraph_solve skygraph_detect skygraph_experiment skygraph_simulate)
 
 add_subdirectory(factors)
 add_subdirectory(perception)

@@ -1,5 +1,6 @@
-// The solve run behind skygraph_solve: outputs, summary.json, NLOS marks
-// from a list and from a file, configuration errors.
+// The solve run behind skygraph_solve: outputs of every mode and format,
+// summary.json (read back with nlohmann-json), NLOS marks from a list and
+// from a file, configuration errors.
 #include "apps/solve_pipeline.h"
 
 #include <cstdlib>
@@ -7,6 +8,10 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "apps/solution_output.h"
+#include "apps/solve_mode.h"
 
 #include "core/geodesy.h"
 #include "test/support/test_data.h"
@@ -69,12 +74,32 @@ TEST(RunSolve, WritesEveryOutputOfEveryMode) {
   }
   // Without NLOS marks wls_esf_ne is wls_esf.
   EXPECT_DOUBLE_EQ(summary->modes[1].error_3d_m.rms, summary->modes[2].error_3d_m.rms);
-  ASSERT_TRUE(WriteSummaryJson(out + "/summary.json", summary.value()).ok());
-  const std::string json = ReadAll(out + "/summary.json");
-  for (const char* key : {"\"modes\"", "\"wls_esf\"", "\"availability\"", "\"error_3d_m\"", "\"p95\"",
-                          "\"pct_3d_below_15m\"", "\"pct_3d_below_30m\"", "\"pct_3d_above_40m\""}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key;
+  const nlohmann::ordered_json settings = {{"perception", {{"bus_size_m", "12.8,2.5,4.4"}}}};
+  ASSERT_TRUE(WriteSummaryJson(out + "/summary.json", summary.value(), settings).ok());
+  const auto json = nlohmann::json::parse(ReadAll(out + "/summary.json"));
+  ASSERT_EQ(json["modes"].size(), 3u);
+  for (const ModeSummary& m : summary->modes) {
+    const nlohmann::json& j = json["modes"][m.name];
+    EXPECT_EQ(j["epochs"].get<int>(), m.epochs);
+    EXPECT_EQ(j["solved"].get<int>(), m.solved);
+    EXPECT_DOUBLE_EQ(j["availability"].get<double>(), m.availability);
+    EXPECT_EQ(j["truth_solved"].get<int>(), m.truth_solved);
+    EXPECT_DOUBLE_EQ(j["truth_availability"].get<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(j["error_3d_m"]["rms"].get<double>(), m.error_3d_m.rms);  // written at full precision
+    EXPECT_DOUBLE_EQ(j["error_h_m"]["p95"].get<double>(), m.error_h_m.p95);
+    for (const char* key : {"mean", "std", "rms", "p50", "p95", "max"}) EXPECT_TRUE(j["error_3d_m"].contains(key));
+    for (const char* key : {"pct_3d_below_15m", "pct_3d_below_30m", "pct_3d_above_40m", "solver_time_s"}) {
+      EXPECT_TRUE(j.contains(key)) << key;
+    }
   }
+  EXPECT_EQ(json["input"]["epochs"].get<int>(), 120);
+  for (const char* key : {"epochs_skipped", "event_records", "satellites_without_code", "nav_records",
+                          "nav_records_skipped", "nlos_marks_applied", "nlos_marks_unmatched"}) {
+    EXPECT_TRUE(json["input"].contains(key)) << key;
+  }
+  EXPECT_FALSE(json.contains("nlos"));  // no blocked.csv
+  EXPECT_GE(json["time_s"]["total"].get<double>(), json["time_s"]["read_nav"].get<double>());
+  EXPECT_EQ(json["settings"]["perception"]["bus_size_m"], "12.8,2.5,4.4");
   EXPECT_NE(FormatSummaryTable(summary.value()).find("wls_esf_ne"), std::string::npos);
 }
 
@@ -114,6 +139,43 @@ TEST(RunSolve, ManualAndFileMarksReachOnlyWlsEsfNe) {
   EXPECT_DOUBLE_EQ(from_file->modes[2].error_3d_m.rms, marked->modes[2].error_3d_m.rms);
 }
 
+// Every output format on a snapshot and a graph mode: the satellite CSV has
+// a row per satellite and epoch, the graph mode's CSV its dynamics columns,
+// no truth gives no truth keys.
+TEST(RunSolve, EveryFormatOfSnapshotAndGraphModes) {
+  SKYGRAPH_REQUIRE_DATA(kStation);
+  const std::string out = TempOut("formats");
+  SolveConfig c = StationConfig(out);
+  c.modes = {"wls_esf", "window"};
+  c.formats = {"pos", "csv", "sats"};
+  c.max_epochs = 20;
+  c.truth = nullptr;
+  auto summary = RunSolve(c);
+  ASSERT_TRUE(summary.ok()) << summary.message();
+  const std::string sats = ReadAll(out + "/wls_esf_sats.csv");
+  EXPECT_EQ(sats.rfind("gps_week,gps_tow_s,sat,used,rejection,los,elevation_deg,", 0), 0u);
+  EXPECT_GT(std::count(sats.begin(), sats.end(), '\n'), 20 * 5);
+  const std::string window = ReadAll(out + "/window.csv");
+  EXPECT_NE(window.substr(0, window.find('\n')).find(",vel_x_mps,"), std::string::npos);
+  EXPECT_EQ(std::count(window.begin(), window.end(), '\n'), 21);
+  EXPECT_EQ(ReadAll(out + "/wls_esf.csv").find(",vel_x_mps,"), std::string::npos);
+  const auto json = SummaryJson(summary.value());
+  EXPECT_EQ(json["modes"]["window"]["epochs"].get<int>(), 20);
+  EXPECT_FALSE(json["modes"]["window"].contains("error_3d_m"));
+}
+
+TEST(SolveModes, NamesAndFormats) {
+  EXPECT_EQ(SolveModeNames(), (std::vector<std::string>{"ls", "ls_esf", "wls_esf", "wls_esf_ne", "fgo", "fgo_ne",
+                                                        "window", "window_ne"}));
+  EXPECT_TRUE(IsSolveMode("window_ne"));
+  EXPECT_FALSE(IsSolveMode("kalman"));
+  ASSERT_NE(FindOutputFormat("pos"), nullptr);
+  EXPECT_EQ(FindOutputFormat("nmea"), nullptr);
+  const SolveConfig defaults;
+  EXPECT_EQ(defaults.modes, (std::vector<std::string>{"ls", "ls_esf", "wls_esf", "wls_esf_ne"}));
+  EXPECT_EQ(defaults.formats, (std::vector<std::string>{"pos", "csv"}));
+}
+
 TEST(RunSolve, BadConfigurationIsAMessage) {
   SolveConfig c;
   EXPECT_NE(RunSolve(c).message().find("no observation file"), std::string::npos);
@@ -121,7 +183,15 @@ TEST(RunSolve, BadConfigurationIsAMessage) {
   c.nav_paths = {"/nonexistent.nav"};
   c.modes = {"wls_esf", "kalman"};
   EXPECT_NE(RunSolve(c).message().find("unknown mode 'kalman'"), std::string::npos);
+  c.modes = {"wls_esf", "ls", "wls_esf"};
+  EXPECT_EQ(RunSolve(c).message(), "mode 'wls_esf' given twice");
   c.modes = {"wls_esf"};
+  c.formats = {"pos", "kml"};
+  EXPECT_EQ(RunSolve(c).message(), "unknown output format 'kml'");
+  c.formats = {"pos"};
+  c.nlos_method = "geometric";
+  EXPECT_NE(RunSolve(c).message().find("need a log"), std::string::npos);
+  c.nlos_method = "";
   EXPECT_NE(RunSolve(c).message().find("/nonexistent.nav"), std::string::npos);
 }
 
