@@ -82,7 +82,6 @@ class FlagGroupBase {
   const std::vector<Alias>& aliases() const { return aliases_; }
   // Registers the flags and aliases with gflags; a second call does nothing.
   void Register() const;
-  bool registered() const { return registered_; }
   // The value of flags()[i]: what the command line set, else the default.
   FlagValue Current(size_t i) const;
 
