@@ -203,7 +203,7 @@ std::string MonteCarloOptions::Validate() const {
   if (distance_bins_m.size() < 2 || !std::is_sorted(distance_bins_m.begin(), distance_bins_m.end())) {
     return "montecarlo: distance_bins_m needs at least two ascending edges";
   }
-  return lidar.Validate();
+  return solve.lidar.Validate();
 }
 
 Status ParseSeedRange(const std::string& text, uint64_t* first, uint64_t* last) {
@@ -258,7 +258,7 @@ class SceneRun {
 
     // 2. The solve run with NLOS marks from the log's LiDAR, scored against blocked.csv.
     t0 = Clock::now();
-    SolveConfig c;
+    SolveConfig c = o_.solve;
     c.obs_path = paths->obs;
     c.nav_paths = paths->nav;
     c.log_dir = log_dir;
@@ -267,10 +267,7 @@ class SceneRun {
     for (const std::string& sys : SplitList(s.systems, ',')) {
       c.measurement.systems[static_cast<int>(*SystemFromLetter(sys[0]))] = true;
     }
-    c.snapshot.elevation_mask_deg = o_.elevation_mask_deg;
-    c.snapshot.cn0_mask_dbhz = o_.cn0_mask_dbhz;
     c.nlos_method = o_.nlos_method;
-    c.lidar = o_.lidar;
     auto truth = Truth::ReadCsv(paths->truth);
     if (!truth.ok()) return truth.status();
     c.truth = std::make_shared<Truth>(std::move(truth.value()));
@@ -308,7 +305,7 @@ class SceneRun {
     Status st = ScoreNlos(log_dir, c.out_dir + "/nlos.csv", scene, s.start_gps_tow_s);
     if (!st.ok()) return st;
     auto marker = LidarNlosMarker::Open(paths.value(), [&] {
-      LidarNlosOptions lo = o_.lidar;
+      LidarNlosOptions lo = o_.solve.lidar;
       lo.method = o_.nlos_method;
       return lo;
     }());

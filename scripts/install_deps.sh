@@ -7,6 +7,7 @@ PACKAGES=(
   libceres-dev libeigen3-dev libpcl-dev
   libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev liblzf-dev rtklib
+  nlohmann-json3-dev
   # skygraph_import (issue 14): ROS 1 bags read with rosbag_storage and the
   # sensor_msgs types; the tests write bags with Debian's python3-rosbag.
   librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev

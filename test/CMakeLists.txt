@@ -8,13 +8,18 @@ target_compile_definitions(skygraph_test_support INTERFACE
   SKYGRAPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(skygraph_test_support INTERFACE GTest::gtest GTest::gtest_main)
 
-# One test executable per module (STYLE.md section 7).
+# One test executable per module (STYLE.md section 7). Each executable gets
+# its own temporary folder inside the build tree (googletest's TempDir()
+# reads TEST_TMPDIR): two build trees, or two test programs, never share
+# files under /tmp.
 function(skygraph_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE skygraph_test_support ${ARG_LIBS})
   skygraph_target_options(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(tmp "${PROJECT_BINARY_DIR}/test_tmp/${name}")
+  file(MAKE_DIRECTORY "${tmp}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "TEST_TMPDIR=${tmp}/")
 endfunction()
 
 skygraph_add_test(gps_time_test SOURCES core/gps_time_test.cc LIBS skygraph_core)
@@ -36,6 +41,10 @@ skygraph_add_test(rtklib_parity_test SOURCES apps/rtklib_parity_test.cc LIBS sky
 skygraph_add_test(log_reader_test SOURCES apps/log_reader_test.cc LIBS skygraph_apps)
 skygraph_add_test(solve_pipeline_test SOURCES apps/solve_pipeline_test.cc LIBS skygraph_apps)
 skygraph_add_test(nlos_score_test SOURCES apps/nlos_score_test.cc LIBS skygraph_apps)
+skygraph_add_test(flags_test SOURCES apps/flags_test.cc LIBS skygraph_sim_flags)
+# The programs as a user runs them (exit status, --help, config/ files).
+skygraph_add_test(programs_test SOURCES apps/programs_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(programs_test skygraph_solve skygraph_detect skygraph_experiment skygraph_simulate)
 
 add_subdirectory(factors)
 add_subdirectory(perception)

@@ -17,6 +17,8 @@
 #include <iostream>
 #include <map>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "apps/sim/simulator.h"
@@ -27,7 +29,8 @@ namespace skygraph {
 namespace {
 
 const std::string& LogDir() {
-  static const std::string dir = ::testing::TempDir() + "/sim_open_sky";
+  // One log per process: ctest runs each case as its own process, in parallel.
+  static const std::string dir = ::testing::TempDir() + "/sim_open_sky_" + std::to_string(::getpid());
   return dir;
 }
 
