@@ -272,6 +272,7 @@ class SceneRun {
     if (!truth.ok()) return truth.status();
     c.truth = std::make_shared<Truth>(std::move(truth.value()));
     c.out_dir = dir + "/solve";
+    c.progress.mode = ProgressMode::kOff;
     c.settings = {"program   : skygraph_experiment (Monte-Carlo)", "scene     : " + s.name};
     if (!MakeDirs(c.out_dir)) return Status::Error(c.out_dir + ": cannot create the directory");
     auto solved = RunSolve(c);
@@ -509,6 +510,8 @@ Result<MonteCarloSummary> RunMonteCarlo(const MonteCarloOptions& options, std::F
   sum.modes = options.modes;
   sum.mode_epochs.assign(options.modes.size(), 0);
   SceneRun run(options, &sum);
+  ProgressBar bar("scenes", "scenes", options.progress);
+  const int64_t scenes = static_cast<int64_t>(options.last_seed - options.first_seed + 1);
   for (uint64_t seed = options.first_seed; seed <= options.last_seed; ++seed) {
     auto scene = run.Run(base, seed);
     if (!scene.ok()) return R::Error("seed " + std::to_string(seed) + ": " + scene.message());
@@ -517,6 +520,7 @@ Result<MonteCarloSummary> RunMonteCarlo(const MonteCarloOptions& options, std::F
     sum.solve_s += r.solve_s;
     sum.detect_s += r.detect_s;
     if (log != nullptr) {
+      bar.Clear();
       std::fprintf(log,
                    "seed %llu (%s, %s, LiDAR %.2f m, %d bus%s): NLOS %d/%d marked true, %d blocked; buses detected "
                    "in %d/%d scans, %d false; %s %.2f s, solve %.2f s, score %.2f s\n",
@@ -526,7 +530,9 @@ Result<MonteCarloSummary> RunMonteCarlo(const MonteCarloOptions& options, std::F
       std::fflush(log);
     }
     sum.scenes.push_back(r);
+    bar.Update(static_cast<int64_t>(sum.scenes.size()), scenes);
   }
+  bar.Finish();
   run.Finish();
   sum.total_s = Seconds(t_start, Clock::now());
   const Status st = WriteMonteCarloOutputs(options, sum);

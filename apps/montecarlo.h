@@ -50,6 +50,7 @@ struct MonteCarloOptions {
   double match_distance_m = 2.0;         // a detected bus is that bus when its extended centre is this close ...
   double match_margin_m = 1.0;           // ... or its measured centre within its footprint grown by this, metres
   std::vector<double> distance_bins_m{0.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 40.0, 70.0};  // detection rate bins, metres
+  ProgressOptions progress;              // a bar over the scenes on stderr (the scenes' own runs draw none)
   std::string Validate() const;          // "" when valid
 };
 

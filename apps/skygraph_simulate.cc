@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "apps/flags/program.h"
+#include "apps/flags/progress_flags.h"
 #include "apps/flags/simulation_flags.h"
 #include "apps/sim/simulator.h"
 
@@ -27,7 +28,7 @@ const flags::Program& SimulateProgram() {
   static const flags::Program program{
       "skygraph_simulate", "write a simulated log from a scenario file (docs/simulator.md)",
       "skygraph_simulate --scenario=config/scenarios/busstop_static.flags --out=DIR [--seed=N] [--set=\"a=1|b=2\"]",
-      {&SimulateIoFlags(), &flags::ScenarioFlags()}};
+      {&SimulateIoFlags(), &flags::ScenarioFlags(), &flags::ProgressFlags()}};
   return program;
 }
 
@@ -43,7 +44,12 @@ int Main() {
     std::cerr << "skygraph_simulate: " << o.message() << "\n";
     return flags::kExitUsage;
   }
-  auto report = sim::SimulateLog(o.value(), io.out);
+  auto progress = flags::ProgressOptionsFromFlags();
+  if (!progress.ok()) {
+    std::cerr << "skygraph_simulate: " << progress.message() << "\n";
+    return flags::kExitUsage;
+  }
+  auto report = sim::SimulateLog(o.value(), io.out, progress.value());
   if (!report.ok()) {
     std::cerr << "skygraph_simulate: " << report.message() << "\n";
     return flags::kExitBadData;

@@ -8,6 +8,7 @@ add_library(skygraph_core
   line_reader.cc
   measurement.cc
   observation.cc
+  progress.cc
   rinex_nav.cc
   rinex_obs.cc
   rinex_writer.cc

@@ -1,7 +1,10 @@
 #include "core/line_reader.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+
+#include <sys/stat.h>
 
 #include <zlib.h>
 
@@ -37,7 +40,16 @@ Result<std::unique_ptr<LineReader>> LineReader::Open(const std::string& path) {
   reader->file_ = f;
   reader->path_ = path;
   reader->buffer_.reset(new char[kBufferSize]);
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0) reader->size_bytes_ = static_cast<long long>(st.st_size);
   return reader;
+}
+
+double LineReader::FractionRead() const {
+  if (size_bytes_ <= 0) return -1.0;
+  const long long offset = static_cast<long long>(gzoffset(static_cast<gzFile>(file_)));
+  if (offset < 0) return -1.0;
+  return std::min(1.0, static_cast<double>(offset) / static_cast<double>(size_bytes_));
 }
 
 LineReader::~LineReader() {

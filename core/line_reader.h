@@ -31,6 +31,9 @@ class LineReader {
   std::string Where(const std::string& message) const;
   // Non-empty after a decompression or I/O error.
   const std::string& error() const { return error_; }
+  // Fraction of the file's bytes (compressed ones for a .gz) read so far,
+  // in [0, 1], ahead by up to the 128 kB read buffer; -1 when unknown.
+  double FractionRead() const;
 
  private:
   LineReader() = default;
@@ -41,6 +44,7 @@ class LineReader {
   int line_number_ = 0;
   std::string error_;
   std::unique_ptr<char[]> buffer_;
+  long long size_bytes_ = 0;
 };
 
 }  // namespace skygraph

@@ -1009,5 +1009,6 @@ bool RinexObsReader::Next(ObsEpoch* epoch) {
 }
 
 const std::string& RinexObsReader::path() const { return impl_->reader->path(); }
+double RinexObsReader::FractionRead() const { return impl_->reader->FractionRead(); }
 
 }  // namespace skygraph

@@ -65,6 +65,8 @@ class RinexObsReader {
   bool Next(ObsEpoch* epoch);
   const RinexObsStats& stats() const { return stats_; }
   const std::string& path() const;
+  // Fraction of the file read so far (LineReader::FractionRead): progress bars.
+  double FractionRead() const;
 
  private:
   RinexObsReader() = default;

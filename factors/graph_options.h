@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "core/progress.h"
+
 #include "core/snapshot_solver.h"
 
 namespace skygraph {
@@ -54,6 +56,7 @@ struct GraphOptions {
   int max_solver_iterations = 10;         // Ceres iterations per solve
   bool compute_covariance = true;         // window: exact marginal covariance of the newest position (+~0.2 ms an
                                           // epoch); false: the epoch's own pseudorange information (an upper bound)
+  ProgressOptions progress;               // batch (fgo): its bars on stderr (the window pass, the iterations)
   std::string Validate() const;           // "" when valid
 };
 

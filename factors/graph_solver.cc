@@ -11,6 +11,7 @@
 
 #include "core/constants.h"
 #include "core/geodesy.h"
+#include "core/progress.h"
 #include "factors/clock_drift_factor.h"
 #include "factors/clock_factor.h"
 #include "factors/doppler_factor.h"
@@ -374,6 +375,21 @@ using graph_internal::Node;
 
 namespace {
 
+// The batch's Ceres iterations on a progress bar (the count: the passes
+// stop early, so there is no total).
+class IterationProgress : public ceres::IterationCallback {
+ public:
+  explicit IterationProgress(ProgressBar* bar) : bar_(bar) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    bar_->UpdateFraction(++iterations_, -1.0);
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  ProgressBar* bar_;
+  int iterations_ = 0;
+};
+
 ceres::Solver::Options SolverOptions(const GraphOptions& o, bool batch) {
   ceres::Solver::Options opt;
   // Sparse normal equations for both: dense ones were measured slower
@@ -636,12 +652,15 @@ std::vector<GraphEpochSolution> BatchSolver::Solve(const std::vector<Measurement
   window.set_archive(true);
   std::vector<GraphEpochSolution> out(sets.size());
   std::vector<int> node_of(sets.size(), -1);
+  ProgressBar init_bar("fgo init", "epochs", options_.progress);
   for (size_t i = 0; i < sets.size(); ++i) {
     const int before = window.NumNodes();
     std::vector<GraphEpochSolution> r = window.AddEpoch(sets[i], snapshots[i]);
     if (!r.empty()) out[i] = std::move(r.back());
     if (window.NumNodes() > before) node_of[i] = window.NumNodes() - 1;
+    init_bar.Update(static_cast<int64_t>(i + 1), static_cast<int64_t>(sets.size()));
   }
+  init_bar.Finish();
   window.ArchiveWindow();
   std::vector<std::unique_ptr<Node>>& nodes = *window.archive();
   if (nodes.empty()) return out;
@@ -652,6 +671,8 @@ std::vector<GraphEpochSolution> BatchSolver::Solve(const std::vector<Measurement
   }
   int iterations = 0;
   bool ok = false;
+  ProgressBar solve_bar("fgo solve", "iterations", options_.progress);
+  IterationProgress progress(&solve_bar);
   for (int pass = 0; pass <= options_.max_relinearizations; ++pass) {
     ceres::Problem problem(ProblemOptions());
     for (size_t i = 0; i < nodes.size(); ++i) {
@@ -660,7 +681,9 @@ std::vector<GraphEpochSolution> BatchSolver::Solve(const std::vector<Measurement
       else core.AddStartPriors(&problem, nodes[i].get());
     }
     ceres::Solver::Summary summary;
-    ceres::Solve(SolverOptions(options_, true), &problem, &summary);
+    ceres::Solver::Options solver_options = SolverOptions(options_, true);
+    if (solve_bar.drawing()) solver_options.callbacks.push_back(&progress);
+    ceres::Solve(solver_options, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
     ok = summary.IsSolutionUsable();
     bool moved = false;

@@ -40,5 +40,5 @@ skygraph_target_options(skygraph_import)
 
 add_executable(skygraph_import_bin skygraph_import.cc)
 set_target_properties(skygraph_import_bin PROPERTIES OUTPUT_NAME skygraph_import RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
-target_link_libraries(skygraph_import_bin PRIVATE skygraph_import gflags glog::glog)
+target_link_libraries(skygraph_import_bin PRIVATE skygraph_import skygraph_flags gflags glog::glog)
 skygraph_target_options(skygraph_import_bin)

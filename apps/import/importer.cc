@@ -576,7 +576,13 @@ Result<ImportReport> Import(const ImportOptions& options) {
 
     const double period_s = 1.0 / options.lidar_rate_hz;
     std::string time_field_seen;
+    int64_t total_messages = 0, visited = 0;
+    for (const std::string& t : topics) {
+      if (const BagTopic* topic = bags->Find(t)) total_messages += static_cast<int64_t>(topic->messages);
+    }
+    ProgressBar bar("import", "messages", options.progress);
     Status s = bags->Visit(topics, [&](const BagRecord& r) -> Status {
+      bar.Update(++visited, total_messages);
       const std::string where = r.bag + ": topic " + r.topic + ": message index " + std::to_string(r.index) + ": ";
       if (r.topic == options.lidar_topic && r.cloud != nullptr) {
         ++report.lidar.messages;
@@ -656,6 +662,7 @@ Result<ImportReport> Import(const ImportOptions& options) {
       }
       return Status::Ok();
     });
+    bar.Finish();
     if (!s.ok()) return s;
     report.lidar_time_field = time_field_seen;
     for (const TopicReport* tr : {&report.lidar, &report.truth, &report.pose}) {

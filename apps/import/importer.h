@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "core/gps_time.h"
+#include "core/progress.h"
 #include "core/status.h"
 
 namespace skygraph::import {
@@ -42,6 +43,7 @@ struct ImportOptions {
   std::optional<double> static_heading_deg;          // heading when there is no pose topic, degrees from north
   std::optional<double> lidar_height_m;              // LiDAR optical centre above the ground, metres
   std::string lidar_model;            // free text for rig.flags ("" : none)
+  ProgressOptions progress{ProgressMode::kOff};  // a bar over the bags' messages on stderr
 
   // "" when valid; else what is wrong (a usage error).
   std::string Validate() const;

@@ -8,6 +8,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "apps/flags/progress_flags.h"
 #include "apps/import/importer.h"
 #include "core/file_util.h"
 
@@ -50,6 +51,9 @@ Result<import::ImportOptions> OptionsFromFlags() {
   o.lidar_rate_hz = FLAGS_lidar_rate_hz;
   o.antenna_calibration = FLAGS_antenna_calibration;
   o.lidar_model = FLAGS_lidar_model;
+  auto progress = flags::ProgressOptionsFromFlags();
+  if (!progress.ok()) return progress.status();
+  o.progress = progress.value();
   if (!FLAGS_utc_to_gpst_s.empty()) {
     auto v = ParseNumberList("utc_to_gpst_s", FLAGS_utc_to_gpst_s, 1);
     if (!v.ok()) return v.status();
@@ -164,6 +168,7 @@ int main(int argc, char** argv) {
   gflags::SetUsageMessage(
       "skygraph_import --bag=FILE[,FILE] --out=LOGDIR --obs=OBS --nav=NAV[,NAV] [--lidar_topic=/velodyne_points] "
       "[--truth_topic=T] [--pose_topic=T] [--antenna_in_lidar_m=x,y,z]   |   --ubx=FILE.ubx --out=LOGDIR");
+  skygraph::flags::ProgressFlags().Register();  // --progress, shared by every program
   std::string unknown;
   if (skygraph::UnknownFlag(argc, argv, &unknown)) {
     std::cerr << "skygraph_import: unknown flag " << unknown << " (see --help)\n";

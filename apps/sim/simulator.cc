@@ -222,7 +222,8 @@ std::string SimulationReport::Summary() const {
              nlos_vehicle, absent, max_nlos_excess_m, time_s);
 }
 
-Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::string& out_dir) {
+Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::string& out_dir,
+                                     const ProgressOptions& progress) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
   auto drawn = DrawScenario(options);  // a family's scene; any other scenario as it is
@@ -360,7 +361,9 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
   const double dt = 1.0 / o.gnss_rate_hz;
   double clock_bias_s = o.clock_bias_s, clock_drift_sps = o.clock_drift_sps;
 
+  ProgressBar epoch_bar("simulate", "epochs", progress);
   for (int k = 0; k < num_epochs; ++k) {
+    epoch_bar.Update(k, num_epochs);
     const GpsTime tag = start + k * dt;  // receiver time tag
     const GpsTime t_true = tag - clock_bias_s;
     const double t_rel = t_true - start;
@@ -539,6 +542,8 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
     clock_bias_s += clock_drift_sps * dt;
     clock_drift_sps += clock_rng.Normal(o.clock_drift_noise_sps * std::sqrt(dt));
   }
+  epoch_bar.Update(num_epochs, num_epochs);
+  epoch_bar.Finish();
 
   // LiDAR scans (GPST times, the middle of each turn), every keep_every-th
   // written, and the truth of the vehicles in each (sim/objects.csv).
@@ -552,7 +557,9 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
     const bool with_time = o.lidar_distortion && o.lidar_time_field;
     perception::Scan scan;
     const int num_scans = static_cast<int>(std::floor(o.duration_s * o.lidar_rate_hz + 1e-9));
+    ProgressBar scan_bar("scans", "scans", progress);
     for (int j = 0; j < num_scans; j += o.lidar_keep_every) {
+      scan_bar.Update(j / o.lidar_keep_every, (num_scans + o.lidar_keep_every - 1) / o.lidar_keep_every);
       const double t_rel = j / o.lidar_rate_hz;
       const GpsTime t = start + t_rel;
       const LidarReturns& returns = scanner.Scan(t_rel);
@@ -571,6 +578,8 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
       }
       ++report.scans;
     }
+    scan_bar.Update(report.scans, report.scans);
+    scan_bar.Finish();
     st = index_csv->Close();
     if (!st.ok()) return st;
     st = objects_csv.value()->Close();

@@ -11,6 +11,7 @@
 
 #include "apps/sim/scenario.h"
 #include "core/ephemeris.h"
+#include "core/progress.h"
 #include "core/status.h"
 
 namespace skygraph::sim {
@@ -33,7 +34,8 @@ struct SimulationReport {
 
 // Writes the log into out_dir (created). The same options give the same
 // bytes. A family (--family) is drawn first (DrawScenario): sim/scenario.flags
-// holds the drawn scene.
-Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::string& out_dir);
+// holds the drawn scene. progress: the bars of the epochs and of the scans.
+Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::string& out_dir,
+                                     const ProgressOptions& progress = ProgressOptions{ProgressMode::kOff});
 
 }  // namespace skygraph::sim
