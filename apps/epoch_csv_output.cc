@@ -87,6 +87,19 @@ void EpochCsvOutput::Write(const ModeEpoch& epoch, const std::optional<TruthErro
     integer(g.num_doppler_used);
     AppendInt(&l, g.clock_jump ? 1 : 0);
   }
+  // The error's east and north parts and the horizontal covariance (ENU at the solution).
+  l += ',';
+  if (error) {
+    fixed(error->east_m, 4);
+    fixed(error->north_m, 4);
+  } else {
+    l += ",,";
+  }
+  const Eigen::Matrix3d r = pos_ok ? RotationEnuFromEcef(llh) : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d cov_enu = r * s.cov_ecef_m2 * r.transpose();
+  fixed(cov_enu(0, 0), 6);
+  fixed(cov_enu(0, 1), 6);
+  AppendFixed(&l, cov_enu(1, 1), 6);
   l += '\n';
   std::fputs(l.c_str(), file_->get());
 }
@@ -106,6 +119,7 @@ Result<std::unique_ptr<SolutionOutput>> OpenEpochCsvOutput(const OutputTarget& t
                "clock_jump",
                f);
   }
+  std::fputs(",error_e_m,error_n_m,cov_ee_m2,cov_en_m2,cov_nn_m2", f);
   std::fputc('\n', f);
   return std::unique_ptr<SolutionOutput>(std::make_unique<EpochCsvOutput>(std::move(file.value())));
 }

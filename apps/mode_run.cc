@@ -65,7 +65,7 @@ void ModeRun::Record(const std::vector<ModeEpoch>& epochs) {
     std::optional<TruthError> error;
     if (has_truth && s.usable) {
       const Eigen::Vector3d d = EcefToEnu(s.pos_ecef_m, truth_ecef_m);
-      error = TruthError{d.norm(), d.head<2>().norm(), d.z()};
+      error = TruthError{d.norm(), d.head<2>().norm(), d.z(), d.x(), d.y()};
     }
     stats_.Add(s.usable, has_truth, error);
     for (auto& output : outputs_) output->Write(epoch, error);

@@ -7,6 +7,9 @@ const std::vector<OutputFormat>& OutputFormats() {
       {"pos", "<mode>.pos: RTKLIB solution format, one line per usable epoch", OpenPosOutput},
       {"csv", "<mode>.csv: one row per epoch, usable or not", OpenEpochCsvOutput},
       {"sats", "<mode>_sats.csv: one row per satellite and epoch", OpenSatCsvOutput},
+      {"nmea", "<mode>.nmea: NMEA 0183 GGA, RMC and GSA per usable epoch", OpenNmeaOutput},
+      {"kml", "<mode>.kml: KML track, placemarks coloured by the 3D error", OpenKmlOutput},
+      {"gpx", "<mode>.gpx: GPX 1.1 track", OpenGpxOutput},
   };
   return kFormats;
 }

@@ -1,6 +1,8 @@
 // One interface for an output of a mode: a file that receives every final
 // estimate of the mode. Formats now: RTKLIB .pos (pos_output.cc), the epoch
-// CSV (epoch_csv_output.cc), the per-satellite CSV (sat_csv_output.cc). A
+// CSV (epoch_csv_output.cc), the per-satellite CSV (sat_csv_output.cc), the
+// tracks NMEA 0183 (nmea_output.cc), KML (kml_output.cc), GPX 1.1
+// (gpx_output.cc). A
 // new format is one new file and one line in OutputFormats()
 // (solution_output.cc); SolveConfig::formats picks them by name.
 #pragma once
@@ -21,6 +23,8 @@ struct TruthError {
   double e3d_m = 0.0;
   double horizontal_m = 0.0;
   double up_m = 0.0;
+  double east_m = 0.0;
+  double north_m = 0.0;
 };
 
 // Where and for what mode an output is opened.
@@ -52,5 +56,8 @@ const OutputFormat* FindOutputFormat(const std::string& name);  // nullptr when 
 Result<std::unique_ptr<SolutionOutput>> OpenPosOutput(const OutputTarget& target);
 Result<std::unique_ptr<SolutionOutput>> OpenEpochCsvOutput(const OutputTarget& target);
 Result<std::unique_ptr<SolutionOutput>> OpenSatCsvOutput(const OutputTarget& target);
+Result<std::unique_ptr<SolutionOutput>> OpenNmeaOutput(const OutputTarget& target);
+Result<std::unique_ptr<SolutionOutput>> OpenKmlOutput(const OutputTarget& target);
+Result<std::unique_ptr<SolutionOutput>> OpenGpxOutput(const OutputTarget& target);
 
 }  // namespace skygraph

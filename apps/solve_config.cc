@@ -38,6 +38,8 @@ std::string SolveConfig::Validate() const {
     v = lidar.Validate();
     if (!v.empty()) return v;
   }
+  v = progress.Validate();
+  if (!v.empty()) return v;
   v = graph.Validate();
   if (!v.empty()) return v;
   return snapshot.Validate();

@@ -10,6 +10,7 @@
 
 #include "apps/lidar_nlos.h"
 #include "core/measurement.h"
+#include "core/progress.h"
 #include "core/sat_id.h"
 #include "core/snapshot_solver.h"
 #include "core/solution_io.h"
@@ -39,6 +40,7 @@ struct SolveConfig {
                                                    // (apps/solution_output.h); --sat_csv adds "sats"
   PosFormat pos_format = PosFormat::kXyz;
   int max_epochs = 0;                  // 0: all
+  ProgressOptions progress;            // the epoch loop's bar (and fgo's) on stderr
   std::vector<std::string> settings;   // effective settings, written in the .pos headers
   std::string Validate() const;        // "" when valid
 };

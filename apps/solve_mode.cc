@@ -24,6 +24,7 @@ std::unique_ptr<SolveMode> Graph(const SolveConfig& c, const NavData& nav, const
   GraphOptions g = c.graph;
   g.snapshot = c.snapshot;
   g.nlos_exclusion = kNe;
+  g.progress = c.progress;
   SnapshotOptions init = c.snapshot;
   init.mode = kNe ? SnapshotMode::kWlsEsfNe : SnapshotMode::kWlsEsf;
   return std::make_unique<Mode>(g, init, nav, c.measurement, start);

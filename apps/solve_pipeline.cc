@@ -21,6 +21,7 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
   SolveRun& run = *opened.value();
   summary.read_time_s = SecondsSince(start);
 
+  ProgressBar bar("solve", "epochs", config.progress);
   ObsEpoch epoch;
   while (run.obs->Next(&epoch) && !(config.max_epochs > 0 && summary.epochs >= config.max_epochs)) {
     ++summary.epochs;
@@ -36,7 +37,10 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
     }
     if (run.blocked) ScoreEpoch(set, run.blocked->At(set.time, config.nlos_time_tolerance_s), &summary.nlos);
     for (const auto& mode : run.modes) mode->AddEpoch(&set);  // eq. (7)-(8) snapshot, or the factor graph
+    bar.UpdateFraction(summary.epochs, config.max_epochs > 0 ? double(summary.epochs) / config.max_epochs
+                                                             : run.obs->FractionRead());
   }
+  bar.Finish();
 
   const Status st = run.Finish(&summary);  // the modes' last estimates, outputs closed
   if (!st.ok()) return st;

@@ -5,8 +5,10 @@
 #include "apps/flags/graph_flags.h"
 #include "apps/flags/lidar_nlos_flags.h"
 #include "apps/flags/measurement_flags.h"
+#include "apps/flags/progress_flags.h"
 #include "apps/flags/snapshot_flags.h"
 #include "apps/log_reader.h"
+#include "apps/solution_output.h"
 #include "apps/solve_mode.h"
 
 namespace skygraph::flags {
@@ -17,6 +19,12 @@ std::string ModesHelp() {
   for (const std::string& n : SolveModeNames()) names += (names.empty() ? "" : ", ") + n;
   return "comma-separated modes: " + names +
          " (snapshot: docs/snapshot_solvers.md; factor graph: docs/factor_graph.md)";
+}
+
+std::string FormatsHelp() {
+  std::string names;
+  for (const OutputFormat& f : OutputFormats()) names += std::string(names.empty() ? "" : "; ") + f.name + " " + f.description;
+  return "comma-separated files written per mode: " + names + " (docs/skygraph_solve.md)";
 }
 
 }  // namespace
@@ -45,13 +53,14 @@ const FlagGroup<SolveConfig>& SolveRunFlags() {
           Choice("pos_format", "format of <mode>.pos: xyz (ECEF) or llh",
                  std::vector<std::pair<std::string, PosFormat>>{{"xyz", PosFormat::kXyz}, {"llh", PosFormat::kLlh}},
                  &S::pos_format),
+          Field("formats", FormatsHelp(), &S::formats),
           Custom<S, bool>(
-              "sat_csv", "also write <mode>_sats.csv (one row per satellite and epoch)",
+              "sat_csv", "also write <mode>_sats.csv (one row per satellite and epoch; adds sats to --formats)",
               [](const S& o) { return std::find(o.formats.begin(), o.formats.end(), "sats") != o.formats.end(); },
               [](const bool& on, S* o) {
-                const auto it = std::find(o->formats.begin(), o->formats.end(), "sats");
-                if (on && it == o->formats.end()) o->formats.push_back("sats");
-                if (!on && it != o->formats.end()) o->formats.erase(it);
+                if (on && std::find(o->formats.begin(), o->formats.end(), "sats") == o->formats.end()) {
+                  o->formats.push_back("sats");
+                }
                 return Status::Ok();
               }),
           Field("max_epochs", "stop after this many epochs (0: all)", &S::max_epochs),
@@ -75,6 +84,9 @@ Result<SolveConfig> SolveConfigFromFlags(bool log_has_lidar) {
   if (!graph.ok()) return graph.status();
   auto lidar = LidarMarkOptionsFromFlags(snapshot->paper.threshold_dbhz);
   if (!lidar.ok()) return lidar.status();
+  auto progress = ProgressOptionsFromFlags();
+  if (!progress.ok()) return progress.status();
+  c.progress = progress.value();
   c.measurement = measurement.value();
   c.snapshot = snapshot.value();
   c.graph = graph.value();
