@@ -5,13 +5,18 @@ set_target_properties(nlohmann_json::nlohmann_json PROPERTIES IMPORTED_GLOBAL TR
 # The solve pipeline (docs/architecture.md), the log reader, LiDAR marks, NLOS scoring.
 add_library(skygraph_apps
   epoch_csv_output.cc
+  exclusion_sweep.cc
+  gpx_output.cc
   graph_solve_modes.cc
+  kml_output.cc
   lidar_marks.cc
   lidar_nlos.cc
+  lidar_sky_output.cc
   listed_marks.cc
   log_reader.cc
   mode_run.cc
   mode_stats.cc
+  nmea_output.cc
   nlos_score.cc
   pos_output.cc
   run_summary.cc
@@ -22,11 +27,15 @@ add_library(skygraph_apps
   solve_mode.cc
   solve_pipeline.cc
   solve_run.cc
+  track_text.cc
 )
 target_include_directories(skygraph_apps PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(skygraph_apps PUBLIC skygraph_core skygraph_factors skygraph_perception
                       nlohmann_json::nlohmann_json)
 skygraph_target_options(skygraph_apps)
+
+# report.html (docs/report.md).
+add_subdirectory(report)
 
 # One flag registration per options struct, shared by the programs (apps/flags/).
 add_library(skygraph_flags
@@ -36,15 +45,22 @@ add_library(skygraph_flags
   flags/measurement_flags.cc
   flags/perception_flags.cc
   flags/program.cc
+  flags/progress_flags.cc
+  flags/report_flags.cc
   flags/snapshot_flags.cc
   flags/solve_flags.cc
 )
-target_link_libraries(skygraph_flags PUBLIC skygraph_apps gflags glog::glog)
+target_link_libraries(skygraph_flags PUBLIC skygraph_apps skygraph_report_lib gflags glog::glog)
 skygraph_target_options(skygraph_flags)
 
 add_executable(skygraph_solve skygraph_solve.cc)
 target_link_libraries(skygraph_solve PRIVATE skygraph_flags)
 skygraph_target_options(skygraph_solve)
+
+# report.html of a run directory (docs/report.md).
+add_executable(skygraph_report skygraph_report.cc)
+target_link_libraries(skygraph_report PRIVATE skygraph_flags)
+skygraph_target_options(skygraph_report)
 
 # LiDAR bus detection and NLOS marks (issue 3).
 add_executable(skygraph_detect skygraph_detect.cc)

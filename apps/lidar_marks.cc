@@ -35,6 +35,9 @@ Result<std::unique_ptr<LidarMarks>> LidarMarks::Open(const SolveConfig& config, 
     if (!csv.ok()) return csv.status();
     marks->csv_ = std::move(csv.value());
     std::fputs("gps_week,gps_tow_s,sat,state,reason\n", marks->csv_->get());
+    auto sky = LidarSkyOutput::Open(config.out_dir);
+    if (!sky.ok()) return sky.status();
+    marks->sky_ = std::move(sky.value());
   }
   return marks;
 }
@@ -51,6 +54,13 @@ Status LidarMarks::Mark(MeasurementSet* set) {
   auto served = marker_->Mark(set, &marks_);
   if (!served.ok()) return served.status();
   if (served.value()) ++epochs_served_;
+  if (served.value() && sky_) {
+    const LidarEpochReport& seen = marker_->last();
+    auto detections = marker_->Detections(static_cast<size_t>(seen.scan));  // cached by Mark
+    if (!detections.ok()) return detections.status();
+    const std::string& path = marker_->scans()[seen.scan].path;
+    sky_->Write(seen, path.substr(path.find_last_of('/') + 1), *detections.value());
+  }
   for (const LosMark& m : marks_) {
     if (m.state == LosState::kNlos) ++applied_;
     if (csv_) {
@@ -65,6 +75,12 @@ void LidarMarks::SeeFrom(const Eigen::Vector3d& fix_ecef_m) {
   if (fix_ecef_m.norm() > 6.0e6) position_ = fix_ecef_m;
 }
 
-Status LidarMarks::Close() { return csv_ ? csv_->Close() : Status::Ok(); }
+Status LidarMarks::Close() {
+  if (sky_) {
+    const Status st = sky_->Close();
+    if (!st.ok()) return st;
+  }
+  return csv_ ? csv_->Close() : Status::Ok();
+}
 
 }  // namespace skygraph

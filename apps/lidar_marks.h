@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "apps/lidar_nlos.h"
+#include "apps/lidar_sky_output.h"
 #include "apps/log_reader.h"
 #include "apps/solve_config.h"
 #include "core/file_util.h"
@@ -31,7 +32,7 @@ class LidarMarks {
   Status Mark(MeasurementSet* set);
   // The sky of the next epoch is seen from this fix (kept when it is not one).
   void SeeFrom(const Eigen::Vector3d& fix_ecef_m);
-  Status Close();  // nlos.csv
+  Status Close();  // nlos.csv, skyplot.csv, bus_edges.csv, boxes.csv
 
   int applied() const { return applied_; }             // satellite-epochs marked NLOS
   int epochs_served() const { return epochs_served_; }  // epochs a scan served
@@ -43,6 +44,7 @@ class LidarMarks {
 
   std::unique_ptr<LidarNlosMarker> marker_;
   std::unique_ptr<OutputFile> csv_;  // nlos.csv, when the run writes outputs
+  std::unique_ptr<LidarSkyOutput> sky_;  // skyplot.csv, bus_edges.csv, boxes.csv (idem)
   const NavData* nav_;
   MeasurementOptions measurement_;
   SnapshotSolver geometry_solver_;   // default options: a first fix when there is none

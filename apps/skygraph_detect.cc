@@ -7,10 +7,8 @@
 #include <sys/stat.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -20,9 +18,12 @@
 #include "apps/flags/lidar_nlos_flags.h"
 #include "apps/flags/measurement_flags.h"
 #include "apps/flags/program.h"
+#include "apps/flags/progress_flags.h"
 #include "apps/flags/snapshot_flags.h"
 #include "apps/lidar_nlos.h"
+#include "apps/lidar_sky_output.h"
 #include "apps/log_reader.h"
+#include "apps/report/svg_plot.h"
 #include "core/constants.h"
 #include "core/file_util.h"
 #include "core/geodesy.h"
@@ -37,8 +38,6 @@ namespace skygraph {
 namespace {
 
 using perception::DetectionResult;
-using perception::Detection;
-using perception::OrientedBox;
 
 std::string Basename(const std::string& p) {
   const size_t s = p.find_last_of('/');
@@ -76,8 +75,9 @@ const flags::Program& DetectProgram() {
       "skygraph_detect --input=SCAN.pcd|SCAN.bin --out=OUT\n"
       "skygraph_detect --input=DIR_OF_SCANS --out=OUT\n"
       "skygraph_detect --input=LOG --out=OUT [--nlos_method=paper]",
-      flags::Concat({&DetectIoFlags(), &flags::MeasurementFlags(), &flags::SnapshotFlags()},
-                    flags::LidarMarkFlagGroups())};
+      flags::Concat(flags::Concat({&DetectIoFlags(), &flags::MeasurementFlags(), &flags::SnapshotFlags()},
+                                  flags::LidarMarkFlagGroups()),
+                    {&flags::ProgressFlags()})};
   return program;
 }
 
@@ -87,6 +87,7 @@ struct DetectConfig {
   MeasurementOptions measurement;
   SnapshotOptions snapshot;  // wls_esf: the receiver position of each epoch
   LidarNlosOptions lidar;
+  ProgressOptions progress;  // bars over the scans and the epochs
 };
 
 Result<DetectConfig> ConfigFromFlags() {
@@ -102,6 +103,9 @@ Result<DetectConfig> ConfigFromFlags() {
   auto lidar = flags::LidarMarkOptionsFromFlags(snapshot->paper.threshold_dbhz);
   if (!lidar.ok()) return lidar.status();
   if (lidar->nlos_method == "none") return R::Error("--nlos_method=none: skygraph_detect marks NLOS (auto, geometric or paper)");
+  auto progress = flags::ProgressOptionsFromFlags();
+  if (!progress.ok()) return progress.status();
+  c.progress = progress.value();
   c.measurement = measurement.value();
   c.snapshot = snapshot.value();
   c.snapshot.mode = SnapshotMode::kWlsEsf;
@@ -109,69 +113,26 @@ Result<DetectConfig> ConfigFromFlags() {
   return c;
 }
 
-void WriteBox(std::FILE* f, const std::string& scan, const char* cls, const OrientedBox& b, int points, int extended) {
-  std::fprintf(f, "%s,%s,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f,%d,%d\n", scan.c_str(), cls, b.center_m.x(), b.center_m.y(),
-               b.center_m.z(), b.yaw_rad, b.length_m, b.width_m, b.height_m, points, extended);
-}
-
-void WriteBoxes(std::FILE* f, const std::string& scan, const DetectionResult& r) {
-  for (const Detection& d : r.detections) WriteBox(f, scan, d.bus ? "bus" : "other", d.box, d.points, 0);
-  for (const Detection& d : r.detections) {
-    if (d.bus) WriteBox(f, scan, "bus", d.extended, d.points, 1);
-  }
-}
-
-// One skyplot (paper Fig. 3 and 5): north up, azimuth clockwise, elevation
-// rings every 30 deg; the buses' top edges filled down to the horizon.
+// One skyplot (paper Fig. 3 and 5), drawn as the report draws it
+// (apps/report/svg_plot.h RenderSkyplot).
 Status WriteSkyplot(const std::string& path, const LidarEpochReport& e) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) return Status::Error(path + ": cannot write: " + std::strerror(errno));
-  constexpr double kC = 220.0, kR = 200.0;
-  auto xy = [&](double az, double el, double* x, double* y) {
-    const double r = kR * (kPi / 2 - std::max(el, 0.0)) / (kPi / 2);
-    *x = kC + r * std::sin(az);
-    *y = kC - r * std::cos(az);
-  };
-  std::fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"440\" height=\"470\" font-family=\"sans-serif\" font-size=\"11\">\n");
-  std::fprintf(f, "<rect width=\"440\" height=\"470\" fill=\"white\"/>\n");
-  for (int el = 0; el < 90; el += 30) {
-    std::fprintf(f, "<circle cx=\"%.0f\" cy=\"%.0f\" r=\"%.1f\" fill=\"none\" stroke=\"#bbb\"/>\n", kC, kC, kR * (90 - el) / 90.0);
-  }
-  std::fprintf(f, "<text x=\"%.0f\" y=\"14\" text-anchor=\"middle\">N</text>\n", kC);
-  std::fprintf(f, "<text x=\"430\" y=\"%.0f\" text-anchor=\"end\">E</text>\n", kC + 4);
-  for (size_t i = 0; i < e.edges.size(); ++i) {
-    const perception::SkyplotEdge& edge = e.edges[i];
-    if (edge.top.empty()) continue;
-    std::fprintf(f, "<polygon fill=\"#4060a0\" fill-opacity=\"0.35\" stroke=\"#203060\" stroke-width=\"1.5\" points=\"");
-    double x, y;
-    for (const AzEl& p : edge.top) {
-      xy(p.azimuth_rad, p.elevation_rad, &x, &y);
-      std::fprintf(f, "%.1f,%.1f ", x, y);
-    }
-    for (auto it = edge.top.rbegin(); it != edge.top.rend(); ++it) {
-      xy(it->azimuth_rad, 0.0, &x, &y);
-      std::fprintf(f, "%.1f,%.1f ", x, y);
-    }
-    std::fprintf(f, "\"/>\n");
-  }
+  report::Skyplot plot;
+  plot.title = e.time.ToString() + ", " + std::to_string(e.buses_enu.size()) + " bus(es)";
   for (size_t i = 0; i < e.sats.size(); ++i) {
-    const char* color = "#888";
-    switch (e.los[i].state) {
-      case LosState::kLos: color = "#2a2"; break;
-      case LosState::kNlos: color = "#d22"; break;
-      case LosState::kNearBoundary: color = "#e90"; break;
-      default: break;
-    }
-    double x, y;
-    xy(e.sats[i].azel.azimuth_rad, e.sats[i].azel.elevation_rad, &x, &y);
-    std::fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"7\" fill=\"%s\"><title>%s %s</title></circle>\n", x, y, color,
-                 e.sats[i].sat.ToString().c_str(), e.los[i].reason.c_str());
-    std::fprintf(f, "<text x=\"%.1f\" y=\"%.1f\">%s</text>\n", x + 8, y - 6, e.sats[i].sat.ToString().c_str());
+    const std::string id = e.sats[i].sat.ToString();
+    const std::string state = i < e.los.size() ? LosStateName(e.los[i].state) : "unknown";
+    plot.sats.push_back({id, e.sats[i].azel.azimuth_rad * kRadToDeg, e.sats[i].azel.elevation_rad * kRadToDeg, state,
+                         id + " " + state + (i < e.los.size() ? ": " + e.los[i].reason : "")});
   }
-  std::fprintf(f, "<text x=\"8\" y=\"458\">%s  buses %zu  (green LOS, red NLOS, orange near boundary)</text>\n",
-               e.time.ToString().c_str(), e.buses_enu.size());
-  std::fprintf(f, "</svg>\n");
-  return std::fclose(f) == 0 ? Status::Ok() : Status::Error(path + ": write error");
+  for (const perception::SkyplotEdge& edge : e.edges) {
+    std::vector<std::pair<double, double>> top;
+    for (const AzEl& p : edge.top) top.emplace_back(p.azimuth_rad * kRadToDeg, p.elevation_rad * kRadToDeg);
+    plot.edges.push_back(top);
+  }
+  auto file = OutputFile::Open(path);
+  if (!file.ok()) return file.status();
+  std::fputs(report::RenderSkyplot(plot).c_str(), file.value()->get());
+  return file.value()->Close();
 }
 
 // Scans of a directory (.pcd/.bin), sorted by name.
@@ -191,6 +152,7 @@ std::vector<std::string> ScanFiles(const std::string& dir) {
 int RunScans(const std::vector<std::string>& files, const DetectConfig& c, std::FILE* boxes) {
   perception::BusDetector detector(c.lidar.detector);
   int buses = 0;
+  ProgressBar bar("detect", "scans", c.progress);
   for (const std::string& path : files) {
     auto scan = perception::ReadScan(path);
     if (!scan.ok()) {
@@ -201,11 +163,15 @@ int RunScans(const std::vector<std::string>& files, const DetectConfig& c, std::
       std::cerr << "warning: " << path << ": " << scan.value().nonfinite_dropped << " non-finite points dropped\n";
     }
     const DetectionResult r = detector.Detect(scan.value().points);
-    WriteBoxes(boxes, Basename(path), r);
+    WriteBoxRows(boxes, Basename(path), r);
     buses += r.NumBuses();
+    bar.Clear();
     std::cout << Basename(path) << ": " << r.input_points << " points, " << r.detections.size() << " clusters, "
               << r.NumBuses() << " bus(es)\n";
+    std::cout.flush();
+    bar.Update(static_cast<int64_t>(&path - files.data()) + 1, static_cast<int64_t>(files.size()));
   }
+  bar.Finish();
   std::cout << files.size() << " scan(s), " << buses << " bus detection(s)\n";
   return flags::kExitOk;
 }
@@ -224,15 +190,18 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
   LidarNlosMarker& marker = *marker_r.value();
   // Every scan's boxes (each detected once; the marker reuses the cache).
   int buses = 0;
+  ProgressBar scan_bar("detect", "scans", c.progress);
   for (size_t i = 0; i < marker.scans().size(); ++i) {
     auto det = marker.Detections(i);
     if (!det.ok()) {
       std::cerr << "skygraph_detect: " << det.message() << "\n";
       return flags::kExitBadData;
     }
-    WriteBoxes(boxes, Basename(marker.scans()[i].path), *det.value());
+    WriteBoxRows(boxes, Basename(marker.scans()[i].path), *det.value());
     buses += det.value()->NumBuses();
+    scan_bar.Update(static_cast<int64_t>(i + 1), static_cast<int64_t>(marker.scans().size()));
   }
+  scan_bar.Finish();
   // Receiver positions: truth.csv, else the snapshot solver (wls_esf).
   std::unique_ptr<Truth> truth;
   if (!paths->truth.empty()) {
@@ -265,9 +234,11 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
   std::fputs("gps_week,gps_tow_s,sat,state,reason\n", nlos);
   int epochs = 0, matched = 0, no_position = 0, skyplots = 0, nlos_marks = 0;
   ObsEpoch epoch;
+  ProgressBar epoch_bar("epochs", "epochs", c.progress);
   while (obs.Next(&epoch)) {
     if (c.io.max_epochs > 0 && epochs >= c.io.max_epochs) break;
     ++epochs;
+    epoch_bar.UpdateFraction(epochs, obs.FractionRead());
     if (marker.MatchScan(epoch.time) < 0) continue;
     MeasurementSet set = BuildMeasurementSet(epoch, nav.value(), mopt);
     Eigen::Vector3d pos;
@@ -309,6 +280,7 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
       ++skyplots;
     }
   }
+  epoch_bar.Finish();
   const bool bad = std::ferror(nlos) != 0;
   if (std::fclose(nlos) != 0 || bad) {
     std::cerr << "skygraph_detect: nlos.csv: write error\n";
@@ -342,7 +314,7 @@ int Main() {
     std::cerr << "skygraph_detect: " << c.io.out << "/boxes.csv: cannot write\n";
     return flags::kExitBadData;
   }
-  std::fputs("scan,class,cx,cy,cz,yaw_rad,length_m,width_m,height_m,points,extended\n", boxes);
+  std::fputs(kBoxesCsvHeader, boxes);
   int rc = flags::kExitOk;
   const std::string& input = c.io.input;
   if (IsDir(input) && IsFile(input + "/gnss/obs.rnx")) {

@@ -12,6 +12,8 @@
 // DIR/nlos_<m>/   the NLOS modes again with method m (and nlos_oracle/: blocked.csv as marks)
 // DIR/table.txt   the printed table; DIR/experiment.json its numbers
 // DIR/skygraph_experiment.flags the effective settings
+// DIR/exclusion.csv, table3.txt  --exclusion_sweep: Table III (wls_esf with satellites excluded)
+// DIR/report.html --report (docs/report.md)
 //
 // With --seeds=FIRST-LAST and a scene family as the scenario it runs the
 // Monte-Carlo experiment instead (apps/montecarlo.h):
@@ -23,7 +25,10 @@
 #include <iostream>
 
 #include "apps/flags/lidar_nlos_flags.h"
+#include "apps/exclusion_sweep.h"
 #include "apps/flags/program.h"
+#include "apps/flags/progress_flags.h"
+#include "apps/flags/report_flags.h"
 #include "apps/flags/simulation_flags.h"
 #include "apps/flags/solve_flags.h"
 #include "apps/log_reader.h"
@@ -47,6 +52,8 @@ struct ExperimentOptions {
   bool oracle = true;  // the NLOS modes with blocked.csv as the marks
   std::string seeds;        // Monte-Carlo over a scene family: seeds FIRST-LAST ("" = one scenario)
   bool keep_scans = false;  // Monte-Carlo: keep every scene's lidar/*.pcd after scoring
+  bool exclusion_sweep = false;  // Table III: wls_esf with each satellite seen excluded, and the LiDAR-marked set
+  bool report = false;           // DIR/report.html at the end (docs/report.md)
 };
 
 const flags::FlagGroup<ExperimentOptions>& ExperimentFlags() {
@@ -67,6 +74,11 @@ const flags::FlagGroup<ExperimentOptions>& ExperimentFlags() {
                 &E::seeds),
           Field("keep_scans", "Monte-Carlo: keep every scene's lidar/*.pcd (about 130 MB a scene) after scoring",
                 &E::keep_scans),
+          Field("exclusion_sweep",
+                "Table III: wls_esf with each satellite seen excluded at every epoch, and with the set the LiDAR "
+                "marked NLOS, sorted by mean 3D error (DIR/exclusion.csv, table3.txt)",
+                &E::exclusion_sweep),
+          Field("report", "write DIR/report.html at the end: tables, plots, skyplots (docs/report.md)", &E::report),
       });
   return group;
 }
@@ -78,8 +90,9 @@ const flags::Program& ExperimentProgram() {
       "(docs/simulator.md)",
       "skygraph_experiment --flagfile=config/experiments/busstop.flags --out=DIR\n"
       "skygraph_experiment --log=LOG --out=DIR [solve, graph and perception flags]",
-      flags::Concat(flags::Concat({&ExperimentFlags(), &flags::ScenarioFlags()}, flags::SolveFlagGroups()),
-                    flags::LidarMarkFlagGroups())};
+      flags::Concat(flags::Concat(flags::Concat({&ExperimentFlags(), &flags::ScenarioFlags()}, flags::SolveFlagGroups()),
+                                  flags::LidarMarkFlagGroups()),
+                    {&flags::ReportFlags(), &flags::ProgressFlags()})};
   return program;
 }
 
@@ -98,6 +111,7 @@ struct Row {
   ModeSummary mode;
   std::string nlos_source;  // "", method name, "oracle"
   MarkScore score;
+  std::string csv;          // its epoch CSV, relative to DIR
 };
 
 // --seeds: the Monte-Carlo experiment over the family (apps/montecarlo.h),
@@ -116,6 +130,7 @@ int MonteCarloMain(const ExperimentOptions& e, const SolveConfig& base) {
   mc.solve = base;
   mc.reuse_logs = e.reuse_log;
   mc.keep_scans = e.keep_scans;
+  mc.progress = base.progress;
   const std::string invalid = mc.Validate();
   if (!invalid.empty()) return Fail(flags::kExitUsage, invalid);
   auto summary = RunMonteCarlo(mc, stdout);
@@ -126,7 +141,8 @@ int MonteCarloMain(const ExperimentOptions& e, const SolveConfig& base) {
 
 // DIR/log from the scenario (unless the same scenario wrote it already);
 // the log directory, or the exit status of a failure.
-int SimulateOrReuse(const ExperimentOptions& e, const sim::ScenarioOptions& o, std::string* log_dir) {
+int SimulateOrReuse(const ExperimentOptions& e, const sim::ScenarioOptions& o, const ProgressOptions& progress,
+                    std::string* log_dir) {
   *log_dir = e.out + "/log";
   const std::string expected = "# effective settings of the simulation\n" + o.ToFlags();
   if (e.reuse_log && PathExists(*log_dir + "/gnss/obs.rnx") &&
@@ -134,7 +150,7 @@ int SimulateOrReuse(const ExperimentOptions& e, const sim::ScenarioOptions& o, s
     std::cout << "reusing the log " << *log_dir << " (same scenario)\n";
     return flags::kExitOk;
   }
-  auto report = sim::SimulateLog(o, *log_dir);
+  auto report = sim::SimulateLog(o, *log_dir, progress);
   if (!report.ok()) return Fail(flags::kExitBadData, report.message());
   std::cout << "simulated " << o.name << " -> " << *log_dir << ": " << report->Summary() << "\n";
   return flags::kExitOk;
@@ -182,6 +198,7 @@ nlohmann::ordered_json ExperimentJson(const std::string& log_dir, int blocked_ro
   nlohmann::ordered_json& out = j["rows"] = nlohmann::ordered_json::array();
   for (const Row& r : rows) {
     nlohmann::ordered_json row = {{"mode", r.mode.name},
+                                  {"csv", r.csv},
                                   {"availability", r.mode.availability},
                                   {"mean_3d_m", r.mode.error_3d_m.mean},
                                   {"std_3d_m", r.mode.error_3d_m.std},
@@ -204,6 +221,8 @@ int Main() {
   Status st = ExperimentFlags().Apply(&e);
   if (!st.ok()) return Fail(flags::kExitUsage, st.message());
   if (e.out.empty()) return Fail(flags::kExitUsage, "give --out=DIR");
+  auto report_options = flags::ReportOptionsFromFlags();
+  if (!report_options.ok()) return Fail(flags::kExitUsage, report_options.message());
   if (flags::IsGiven("nlos_method")) {
     return Fail(flags::kExitUsage, "--nlos_method: the experiment runs every method of --nlos_methods");
   }
@@ -227,7 +246,7 @@ int Main() {
   st = flags::WriteEffectiveFlagFile(e.out + "/skygraph_experiment.flags", ExperimentProgram());
   if (!st.ok()) return Fail(flags::kExitBadData, st.message());
   if (scenario) {
-    const int rc = SimulateOrReuse(e, *scenario, &log_dir);
+    const int rc = SimulateOrReuse(e, *scenario, base.progress, &log_dir);
     if (rc != flags::kExitOk) return rc;
     if (!flags::IsGiven("systems")) {
       base.measurement.systems.fill(false);
@@ -264,10 +283,12 @@ int Main() {
     if (!source.empty() && s->nlos_marks_applied == 0) {
       std::cerr << "warning: NLOS source '" << source << "' marked no satellite in " << c.out_dir << "\n";
     }
+    const std::string sub = c.out_dir == e.out ? "" : c.out_dir.substr(e.out.size() + 1) + "/";
     for (ModeSummary m : s->modes) {
+      const std::string csv = sub + m.name + ".csv";
       const bool nlos = is_nlos_mode(m.name) && !source.empty();
       if (nlos) m.name += "_" + source;
-      rows.push_back(Row{m, nlos ? source : "", nlos ? score : MarkScore()});
+      rows.push_back(Row{m, nlos ? source : "", nlos ? score : MarkScore(), csv});
     }
     if (merged.modes.empty()) {
       merged = s.value();
@@ -308,6 +329,27 @@ int Main() {
   std::ofstream(e.out + "/table.txt") << table;
   st = WriteJsonFile(e.out + "/experiment.json", ExperimentJson(log_dir, blocked_rows, rows));
   if (!st.ok()) return Fail(flags::kExitBadData, st.message());
+  if (e.exclusion_sweep) {
+    ExclusionSweepOptions sweep;
+    sweep.progress = base.progress;
+    if (PathExists(e.out + "/nlos.csv")) {  // the main run's LiDAR marks
+      auto marked = NlosMarkedSatellites(e.out + "/nlos.csv");
+      if (!marked.ok()) return Fail(flags::kExitBadData, marked.message());
+      sweep.lidar_set = marked.value();
+    }
+    auto swept = RunExclusionSweep(base, sweep);
+    if (!swept.ok()) return Fail(flags::kExitBadData, swept.message());
+    st = WriteExclusionCsv(e.out + "/exclusion.csv", swept.value());
+    if (!st.ok()) return Fail(flags::kExitBadData, st.message());
+    const std::string table3 = FormatExclusionTable(swept.value());
+    std::cout << "\nTable III: wls_esf with satellites excluded at every epoch, by mean 3D error\n" << table3;
+    std::ofstream(e.out + "/table3.txt") << table3;
+  }
+  if (e.report) {
+    st = report::WriteReport(e.out, report_options.value());
+    if (!st.ok()) return Fail(flags::kExitBadData, st.message());
+    std::cout << "report: " << e.out << "/report.html\n";
+  }
   return flags::kExitOk;
 }
 

@@ -7,6 +7,8 @@
 #include "apps/flags/lidar_nlos_flags.h"
 #include "apps/flags/perception_flags.h"
 #include "apps/flags/program.h"
+#include "apps/flags/progress_flags.h"
+#include "apps/flags/report_flags.h"
 #include "apps/flags/solve_flags.h"
 #include "apps/log_reader.h"
 #include "apps/solve_pipeline.h"
@@ -29,6 +31,7 @@ struct SolveIo {
   bool reference_from_header = false;  // static reference from the observation header
   std::string out;                     // output directory, "" writes nothing but the table
   bool quiet = false;                  // no table on stdout
+  bool report = false;                 // OUT/report.html at the end (docs/report.md)
 };
 
 const flags::FlagGroup<SolveIo>& SolveIoFlags() {
@@ -47,6 +50,8 @@ const flags::FlagGroup<SolveIo>& SolveIoFlags() {
                 &SolveIo::reference_from_header),
           Field("out", "output directory (created); empty writes nothing but the table", &SolveIo::out),
           Field("quiet", "do not print the summary table", &SolveIo::quiet),
+          Field("report", "write OUT/report.html at the end: tables, plots, skyplots (docs/report.md)",
+                &SolveIo::report),
       });
   return group;
 }
@@ -59,7 +64,8 @@ const flags::Program& SolveProgram() {
       "skygraph_solve --obs=FILE --nav=FILE[,FILE...] [--truth=FILE | --reference_ecef=x,y,z | "
       "--reference_from_header] [--out=OUT]\n"
       "skygraph_solve --flagfile=config/hk_tst_ublox.flags --out=out/hk_tst",
-      flags::Concat(flags::Concat({&SolveIoFlags()}, flags::SolveFlagGroups()), flags::LidarMarkFlagGroups())};
+      flags::Concat(flags::Concat(flags::Concat({&SolveIoFlags()}, flags::SolveFlagGroups()), flags::LidarMarkFlagGroups()),
+                    {&flags::ReportFlags(), &flags::ProgressFlags()})};
   return program;
 }
 
@@ -134,6 +140,9 @@ int Main() {
   config.truth = truth.value();
   const std::string invalid = config.Validate();
   if (!invalid.empty()) return Fail(flags::kExitUsage, invalid);
+  auto report_options = flags::ReportOptionsFromFlags();
+  if (!report_options.ok()) return Fail(flags::kExitUsage, report_options.message());
+  if (io.report && config.out_dir.empty()) return Fail(flags::kExitUsage, "--report needs --out=DIR");
 
   if (!config.out_dir.empty()) {
     if (!MakeDirs(config.out_dir)) return Fail(flags::kExitBadData, config.out_dir + ": cannot create the output directory");
@@ -150,6 +159,11 @@ int Main() {
     if (!st.ok()) return Fail(flags::kExitBadData, st.message());
   }
   if (!io.quiet) std::cout << FormatSummaryTable(summary.value());
+  if (io.report) {
+    st = report::WriteReport(config.out_dir, report_options.value());
+    if (!st.ok()) return Fail(flags::kExitBadData, st.message());
+    if (!io.quiet) std::cout << "report: " << config.out_dir << "/report.html\n";
+  }
   return flags::kExitOk;
 }
 

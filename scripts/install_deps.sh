@@ -12,6 +12,10 @@ PACKAGES=(
   # sensor_msgs types; the tests write bags with Debian's python3-rosbag.
   librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev
   python3-rosbag python3-genpy python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+  # report.html and the track formats (issue 11): the browser test renders the
+  # page in headless Chromium (text in DejaVu) and decodes its screenshot with
+  # libpng; gpsbabel reads the NMEA, KML and GPX files back.
+  chromium fonts-dejavu-core libpng-dev gpsbabel
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,73 @@
+#include "apps/lidar_sky_output.h"
+
+#include <cmath>
+
+#include "core/constants.h"
+
+namespace skygraph {
+namespace {
+
+void WriteBox(std::FILE* f, const std::string& scan, const char* cls, const perception::OrientedBox& b, int points,
+              int extended) {
+  std::fprintf(f, "%s,%s,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f,%d,%d\n", scan.c_str(), cls, b.center_m.x(), b.center_m.y(),
+               b.center_m.z(), b.yaw_rad, b.length_m, b.width_m, b.height_m, points, extended);
+}
+
+}  // namespace
+
+void WriteBoxRows(std::FILE* f, const std::string& scan, const perception::DetectionResult& r) {
+  for (const perception::Detection& d : r.detections) WriteBox(f, scan, d.bus ? "bus" : "other", d.box, d.points, 0);
+  for (const perception::Detection& d : r.detections) {
+    if (d.bus) WriteBox(f, scan, "bus", d.extended, d.points, 1);
+  }
+}
+
+Result<std::unique_ptr<LidarSkyOutput>> LidarSkyOutput::Open(const std::string& dir) {
+  std::unique_ptr<LidarSkyOutput> out(new LidarSkyOutput());
+  const struct {
+    std::unique_ptr<OutputFile>* file;
+    const char* name;
+    const char* header;
+  } files[] = {
+      {&out->sky_, "/skyplot.csv", "gps_week,gps_tow_s,scan,sat,azimuth_deg,elevation_deg,cn0_dbhz,state\n"},
+      {&out->edges_, "/bus_edges.csv", "gps_week,gps_tow_s,scan,bus,azimuth_deg,elevation_deg\n"},
+      {&out->boxes_, "/boxes.csv", kBoxesCsvHeader},
+  };
+  for (const auto& f : files) {
+    auto file = OutputFile::Open(dir + f.name);
+    if (!file.ok()) return file.status();
+    *f.file = std::move(file.value());
+    std::fputs(f.header, (*f.file)->get());
+  }
+  return out;
+}
+
+void LidarSkyOutput::Write(const LidarEpochReport& e, const std::string& scan,
+                           const perception::DetectionResult& detections) {
+  const int week = e.time.week();
+  const double tow = e.time.tow_s();
+  for (size_t i = 0; i < e.sats.size(); ++i) {
+    const perception::SatDirection& s = e.sats[i];
+    std::fprintf(sky_->get(), "%d,%.3f,%s,%s,%.3f,%.3f,", week, tow, scan.c_str(), s.sat.ToString().c_str(),
+                 s.azel.azimuth_rad * kRadToDeg, s.azel.elevation_rad * kRadToDeg);
+    if (std::isfinite(s.cn0_dbhz)) std::fprintf(sky_->get(), "%.1f", s.cn0_dbhz);
+    std::fprintf(sky_->get(), ",%s\n", i < e.los.size() ? LosStateName(e.los[i].state) : "unknown");
+  }
+  for (size_t b = 0; b < e.edges.size(); ++b) {
+    for (const AzEl& p : e.edges[b].top) {
+      std::fprintf(edges_->get(), "%d,%.3f,%s,%zu,%.3f,%.3f\n", week, tow, scan.c_str(), b,
+                   p.azimuth_rad * kRadToDeg, p.elevation_rad * kRadToDeg);
+    }
+  }
+  if (scans_written_.insert(scan).second) WriteBoxRows(boxes_->get(), scan, detections);
+}
+
+Status LidarSkyOutput::Close() {
+  for (auto* f : {&sky_, &edges_, &boxes_}) {
+    const Status st = (*f)->Close();
+    if (!st.ok()) return st;
+  }
+  return Status::Ok();
+}
+
+}  // namespace skygraph
