@@ -385,6 +385,16 @@ std::string Fig6(const Mode& m, double t0, double step_s, const std::set<double>
   b.title.clear();
   b.y_label = "HDOP";
   b.height_px = 150;
+  // A few epochs with a huge HDOP would flatten the rest: the axis ends at
+  // 1.2 times the 99th percentile (the chart clips what is above).
+  std::vector<double> sorted_hdop;
+  for (const double v : hdop) {
+    if (std::isfinite(v)) sorted_hdop.push_back(v);
+  }
+  std::sort(sorted_hdop.begin(), sorted_hdop.end());
+  if (!sorted_hdop.empty() && sorted_hdop.back() > 1.2 * PercentileSorted(sorted_hdop, 0.99)) {
+    b.y_max = 1.2 * PercentileSorted(sorted_hdop, 0.99);
+  }
   b.shaded_label.clear();
   b.y_min.reset();
   b.series = {{"HDOP", color, Series::Style::kLine, t, hdop, 1.8, false}};
@@ -401,7 +411,8 @@ std::string Fig6(const Mode& m, double t0, double step_s, const std::set<double>
               {"vertical (up)", "#888", Series::Style::kLine, t, ev, 1.4, true}};
   body += RenderXyChart(c);
   counts->charts += 3;
-  return Figure("Fig. 6 (" + Esc(m.name) + "): satellites used, HDOP and the error against the truth over time" +
+  return Figure("Fig. 6 (" + Esc(m.name) + "): satellites used, HDOP (the axis ends at 1.2 times its 99th "
+                "percentile when a few epochs exceed that) and the error against the truth over time" +
                     (marked.empty() ? std::string() : "; shaded: epochs where the LiDAR marked a satellite NLOS"),
                 body);
 }
@@ -441,9 +452,10 @@ std::string Trajectory(const Run& run, ReportCounts* counts) {
   // The truth of each epoch: the solution less its error (ENU at the truth point).
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   bool have_origin = false;
-  std::vector<Eigen::Vector2d> truth_en;  // relative to the origin
+  std::vector<Eigen::Vector2d> truth_en;  // relative to the origin: of the mode with the most such epochs
   double spread = 0.0;
   for (const Mode& m : run.modes) {
+    std::vector<Eigen::Vector2d> mode_truth;
     for (const EpochRow& r : m.rows) {
       if (!r.usable || !std::isfinite(r.lat_deg)) continue;
       const Eigen::Vector3d p = LlhToEcef({r.lat_deg * kDegToRad, r.lon_deg * kDegToRad, r.height_m});
@@ -453,9 +465,10 @@ std::string Trajectory(const Run& run, ReportCounts* counts) {
       }
       if (std::isfinite(r.ee) && std::isfinite(r.en)) {
         const Eigen::Vector3d enu = EcefToEnu(p, origin);
-        truth_en.emplace_back(enu.x() - r.ee, enu.y() - r.en);
+        mode_truth.emplace_back(enu.x() - r.ee, enu.y() - r.en);
       }
     }
+    if (mode_truth.size() > truth_en.size()) truth_en = std::move(mode_truth);
   }
   if (!have_origin) return "<p class=\"note\">No usable solution: no trajectory.</p>\n";
   if (!truth_en.empty()) {
@@ -501,19 +514,6 @@ std::string Trajectory(const Run& run, ReportCounts* counts) {
                   RenderXyChart(c));
   }
   c.title = "Trajectory in local ENU against the truth";
-  if (!truth_en.empty()) {
-    Series t{"truth", "#000", Series::Style::kLine, {}, {}, 2.5, false};
-    for (const auto& q : truth_en) {
-      t.x.push_back(q.x());
-      t.y.push_back(q.y());
-    }
-    // the truth was collected mode after mode: keep the first mode's pass only (one line)
-    const size_t first = std::count_if(run.modes.front().rows.begin(), run.modes.front().rows.end(),
-                                       [](const EpochRow& r) { return r.usable && std::isfinite(r.ee); });
-    t.x.resize(std::min(first, t.x.size()));
-    t.y.resize(std::min(first, t.y.size()));
-    c.series.push_back(t);
-  }
   for (size_t k = 0; k < run.modes.size(); ++k) {
     Series s{run.modes[k].name, kPalette[k % 10], Series::Style::kLine, {}, {}, 1.4, k >= 10};
     for (const EpochRow& r : run.modes[k].rows) {
@@ -529,9 +529,17 @@ std::string Trajectory(const Run& run, ReportCounts* counts) {
     }
     c.series.push_back(s);
   }
+  if (!truth_en.empty()) {
+    Series t{"truth", "#000", Series::Style::kLine, {}, {}, 1.4, false};
+    for (const auto& q : truth_en) {
+      t.x.push_back(q.x());
+      t.y.push_back(q.y());
+    }
+    c.series.push_back(t);
+  }
   ++counts->charts;
   return Figure("Every mode's usable positions in the local east-north plane (origin: the first position); the "
-                "truth is each epoch's position less its error",
+                "truth (drawn last) is each epoch's position less its error, from the mode with the most such epochs",
                 RenderXyChart(c));
 }
 

@@ -110,7 +110,7 @@ std::string RenderXyChart(const XyChart& c) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.y[i])) continue;
       xr.Add(s.x[i]);
-      yr.Add(c.log_y ? (s.y[i] > 0 ? std::log10(s.y[i]) : NAN) : s.y[i]);
+      yr.Add(s.y[i]);
     }
   }
   for (const Polygon& p : c.polygons) {
@@ -139,11 +139,9 @@ std::string RenderXyChart(const XyChart& c) {
   if (!yr.valid()) yr.lo = 0, yr.hi = 1;
   double x0 = c.x_min.value_or(xr.lo), x1 = c.x_max.value_or(xr.hi);
   double y0 = c.y_min.value_or(yr.lo), y1 = c.y_max.value_or(yr.hi);
-  if (!c.log_y) {  // a margin above and below the data, where the limits are not given
-    const double pad = 0.06 * std::max(y1 - y0, 1e-9);
-    if (!c.y_min) y0 = (yr.lo >= 0 && y0 - pad < 0) ? 0.0 : y0 - pad;
-    if (!c.y_max) y1 += pad;
-  }
+  const double pad = 0.06 * std::max(y1 - y0, 1e-9);  // a margin where the limits are not given
+  if (!c.y_min) y0 = (yr.lo >= 0 && y0 - pad < 0) ? 0.0 : y0 - pad;
+  if (!c.y_max) y1 += pad;
   if (x1 <= x0) x1 = x0 + 1;
   if (y1 <= y0) y1 = y0 + 1;
   if (c.equal_aspect) {  // grow the tighter axis so that a metre is as long either way
@@ -157,8 +155,7 @@ std::string RenderXyChart(const XyChart& c) {
     }
   }
   const auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
-  const auto Y = [&](double y) { return top + ph - ((c.log_y ? std::log10(y) : y) - y0) / (y1 - y0) * ph; };
-  const auto Yv = [&](double yv) { return top + ph - (yv - y0) / (y1 - y0) * ph; };  // already transformed
+  const auto Y = [&](double y) { return top + ph - (y - y0) / (y1 - y0) * ph; };
 
   std::string o;
   char buf[512];
@@ -196,38 +193,30 @@ std::string RenderXyChart(const XyChart& c) {
   }
   // Grid and ticks.
   const std::vector<double> xt = NiceTicks(x0, x1, std::max(2, static_cast<int>(pw / 110)));
-  const std::vector<double> yt = c.log_y ? std::vector<double>() : NiceTicks(y0, y1, std::max(2, static_cast<int>(ph / 45)));
+  const std::vector<double> yt = NiceTicks(y0, y1, std::max(3, static_cast<int>(ph / 40)));
   for (const double t : xt) {
     o += "<line x1=\"" + Num(X(t)) + "\" y1=\"" + Num(top) + "\" x2=\"" + Num(X(t)) + "\" y2=\"" + Num(top + ph) +
          "\" stroke=\"#e4e4e4\"/>\n";
   }
   std::vector<std::pair<double, std::string>> ylabels;
-  if (c.log_y) {
-    for (int k = static_cast<int>(std::floor(y0)); k <= static_cast<int>(std::ceil(y1)); ++k) {
-      if (k < y0 - 1e-9 || k > y1 + 1e-9) continue;
-      ylabels.emplace_back(Yv(k), TickText(std::pow(10.0, k), std::pow(10.0, std::min(k, 0))));
-    }
-  } else {
-    const double step = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
-    for (const double t : yt) ylabels.emplace_back(Yv(t), TickText(t, step));
-  }
+  const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+  for (const double t : yt) ylabels.emplace_back(Y(t), TickText(t, ystep));
   for (const auto& [py, text] : ylabels) {
     o += "<line x1=\"" + Num(left) + "\" y1=\"" + Num(py) + "\" x2=\"" + Num(left + pw) + "\" y2=\"" + Num(py) +
          "\" stroke=\"#e4e4e4\"/>\n";
   }
   for (const Cell& cell : c.cells) {
-    const double xa = X(cell.x - 0.5 * c.cell_size), ya = Yv(cell.y + 0.5 * c.cell_size);
+    const double xa = X(cell.x - 0.5 * c.cell_size), ya = Y(cell.y + 0.5 * c.cell_size);
     const double w = std::max(X(cell.x + 0.5 * c.cell_size) - xa, 1.0);
-    const double h = std::max(Yv(cell.y - 0.5 * c.cell_size) - ya, 1.0);
+    const double h = std::max(Y(cell.y - 0.5 * c.cell_size) - ya, 1.0);
     o += "<rect x=\"" + Num(xa) + "\" y=\"" + Num(ya) + "\" width=\"" + Num(w) + "\" height=\"" + Num(h) +
          "\" fill=\"" + cell.color + "\"/>\n";
   }
   for (const Polygon& p : c.polygons) {
     o += "<polygon points=\"";
-    for (const auto& q : p.corners) o += Num(X(q.x())) + "," + Num(Yv(q.y())) + " ";
-    std::snprintf(buf, sizeof(buf), "\" fill=\"%s\" fill-opacity=\"%.2f\" stroke=\"%s\" stroke-width=\"%s\"%s/>\n",
-                  p.fill.empty() ? "none" : p.fill.c_str(), p.fill_opacity, p.stroke.c_str(), p.dashed ? "2" : "1.2",
-                  p.dashed ? " stroke-dasharray=\"6,4\"" : "");
+    for (const auto& q : p.corners) o += Num(X(q.x())) + "," + Num(Y(q.y())) + " ";
+    std::snprintf(buf, sizeof(buf), "\" fill=\"none\" stroke=\"%s\" stroke-width=\"%s\"%s/>\n", p.stroke.c_str(),
+                  p.dashed ? "2" : "1.2", p.dashed ? " stroke-dasharray=\"6,4\"" : "");
     o += buf;
   }
   for (const Series& s : c.series) {
@@ -244,7 +233,7 @@ std::string RenderXyChart(const XyChart& c) {
     std::string d;
     bool pen = false;
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (!std::isfinite(s.y[i]) || (c.log_y && s.y[i] <= 0)) {
+      if (!std::isfinite(s.y[i])) {
         pen = false;
         continue;
       }
@@ -265,7 +254,7 @@ std::string RenderXyChart(const XyChart& c) {
     std::snprintf(buf, sizeof(buf),
                   "<ellipse cx=\"%.1f\" cy=\"%.1f\" rx=\"%.1f\" ry=\"%.1f\" transform=\"rotate(%.2f %.1f %.1f)\" "
                   "fill=\"none\" stroke=\"%s\" stroke-width=\"2.5\"%s/>\n",
-                  X(e.center.x()), Yv(e.center.y()), rx, ry, -angle * 180.0 / kPi, X(e.center.x()), Yv(e.center.y()),
+                  X(e.center.x()), Y(e.center.y()), rx, ry, -angle * 180.0 / kPi, X(e.center.x()), Y(e.center.y()),
                   e.color.c_str(), e.dashed ? " stroke-dasharray=\"6,4\"" : "");
     o += buf;
   }

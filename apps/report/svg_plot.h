@@ -23,10 +23,9 @@ struct Series {
   bool dashed = false;
 };
 
-struct Polygon {  // closed, in data units
+struct Polygon {  // closed, unfilled, in data units
   std::vector<Eigen::Vector2d> corners;
-  std::string stroke, fill;
-  double fill_opacity = 0.0;
+  std::string stroke;
   bool dashed = false;
 };
 
@@ -63,7 +62,6 @@ struct XyChart {
   std::vector<LegendEntry> extra_legend;           // e.g. polygon kinds
   std::optional<double> x_min, x_max, y_min, y_max;  // fixed limits (else from the data)
   bool equal_aspect = false;                       // 1 unit x = 1 unit y (maps, ENU)
-  bool log_y = false;
 };
 
 std::string RenderXyChart(const XyChart& chart);

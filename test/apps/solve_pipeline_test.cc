@@ -170,7 +170,8 @@ TEST(SolveModes, NamesAndFormats) {
   EXPECT_TRUE(IsSolveMode("window_ne"));
   EXPECT_FALSE(IsSolveMode("kalman"));
   ASSERT_NE(FindOutputFormat("pos"), nullptr);
-  EXPECT_EQ(FindOutputFormat("nmea"), nullptr);
+  for (const char* track : {"nmea", "kml", "gpx"}) EXPECT_NE(FindOutputFormat(track), nullptr) << track;
+  EXPECT_EQ(FindOutputFormat("geojson"), nullptr);
   const SolveConfig defaults;
   EXPECT_EQ(defaults.modes, (std::vector<std::string>{"ls", "ls_esf", "wls_esf", "wls_esf_ne"}));
   EXPECT_EQ(defaults.formats, (std::vector<std::string>{"pos", "csv"}));
@@ -186,8 +187,8 @@ TEST(RunSolve, BadConfigurationIsAMessage) {
   c.modes = {"wls_esf", "ls", "wls_esf"};
   EXPECT_EQ(RunSolve(c).message(), "mode 'wls_esf' given twice");
   c.modes = {"wls_esf"};
-  c.formats = {"pos", "kml"};
-  EXPECT_EQ(RunSolve(c).message(), "unknown output format 'kml'");
+  c.formats = {"pos", "geojson"};
+  EXPECT_EQ(RunSolve(c).message(), "unknown output format 'geojson'");
   c.formats = {"pos"};
   c.nlos_method = "geometric";
   EXPECT_NE(RunSolve(c).message().find("need a log"), std::string::npos);

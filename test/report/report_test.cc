@@ -49,7 +49,8 @@ std::vector<std::string> RowCells(const std::string& html, const std::string& na
   return cells;
 }
 
-std::string Out() { return ::testing::TempDir() + "/report_busstop"; }
+// One run per process: ctest runs each case as its own process, in parallel.
+std::string Out() { return ::testing::TempDir() + "/report_busstop_" + std::to_string(::getpid()); }
 std::string Bin(const std::string& program) { return std::string(SKYGRAPH_BINARY_DIR) + "/apps/" + program; }
 
 class Report : public ::testing::Test {
