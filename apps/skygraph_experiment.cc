@@ -24,8 +24,8 @@
 #include <fstream>
 #include <iostream>
 
-#include "apps/flags/lidar_nlos_flags.h"
 #include "apps/exclusion_sweep.h"
+#include "apps/flags/lidar_nlos_flags.h"
 #include "apps/flags/program.h"
 #include "apps/flags/progress_flags.h"
 #include "apps/flags/report_flags.h"
@@ -230,6 +230,9 @@ int Main() {
   if (!base_or.ok()) return Fail(flags::kExitUsage, base_or.message());
   SolveConfig base = base_or.value();
   if (!e.seeds.empty()) {
+    if (e.exclusion_sweep || e.report) {
+      return Fail(flags::kExitUsage, "--exclusion_sweep and --report run on one scenario, not on --seeds");
+    }
     if (!MakeDirs(e.out)) return Fail(flags::kExitBadData, e.out + ": cannot create the output directory");
     st = flags::WriteEffectiveFlagFile(e.out + "/skygraph_experiment.flags", ExperimentProgram());
     if (!st.ok()) return Fail(flags::kExitBadData, st.message());
@@ -332,7 +335,7 @@ int Main() {
   if (e.exclusion_sweep) {
     ExclusionSweepOptions sweep;
     sweep.progress = base.progress;
-    if (PathExists(e.out + "/nlos.csv")) {  // the main run's LiDAR marks
+    if (!main_run.nlos_method.empty()) {  // the main run's LiDAR marks (nlos.csv)
       auto marked = NlosMarkedSatellites(e.out + "/nlos.csv");
       if (!marked.ok()) return Fail(flags::kExitBadData, marked.message());
       sweep.lidar_set = marked.value();
