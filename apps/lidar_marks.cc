@@ -34,7 +34,7 @@ Result<std::unique_ptr<LidarMarks>> LidarMarks::Open(const SolveConfig& config, 
     auto csv = OutputFile::Open(config.out_dir + "/nlos.csv");
     if (!csv.ok()) return csv.status();
     marks->csv_ = std::move(csv.value());
-    std::fputs("gps_week,gps_tow_s,sat,state,reason\n", marks->csv_->get());
+    std::fputs(kLosMarkCsvHeader, marks->csv_->get());
   }
   return marks;
 }
@@ -54,8 +54,7 @@ Status LidarMarks::Mark(MeasurementSet* set) {
   for (const LosMark& m : marks_) {
     if (m.state == LosState::kNlos) ++applied_;
     if (csv_) {
-      std::fprintf(csv_->get(), "%d,%.3f,%s,%s,%s\n", m.time.week(), m.time.tow_s(), m.sat.ToString().c_str(),
-                   LosStateName(m.state), m.reason.c_str());
+      std::fputs(LosMarkCsvRow(m).c_str(), csv_->get());
     }
   }
   return Status::Ok();

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 
 #include "core/line_reader.h"
@@ -75,6 +76,14 @@ Result<std::vector<SatId>> ParseSatList(const std::string& text) {
     out.push_back(*sat);
   }
   return out;
+}
+
+std::string LosMarkCsvRow(const LosMark& m) {
+  char head[64];
+  std::snprintf(head, sizeof(head), "%d,%.3f,", m.time.week(), m.time.tow_s());
+  std::string reason = m.reason;
+  std::replace(reason.begin(), reason.end(), ',', ';');
+  return head + m.sat.ToString() + "," + LosStateName(m.state) + "," + reason + "\n";
 }
 
 Result<LosMarks> LosMarks::ReadCsv(const std::string& path) {

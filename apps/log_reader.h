@@ -41,6 +41,12 @@ struct LosMark {
   std::string reason;
 };
 
+// nlos.csv, the writer's side of LosMarks::ReadCsv: the header line and one
+// row, newline included (a comma in the reason becomes ';', so that every row
+// has five fields).
+inline constexpr const char* kLosMarkCsvHeader = "gps_week,gps_tow_s,sat,state,reason\n";
+std::string LosMarkCsvRow(const LosMark& mark);
+
 // Per-epoch marks, looked up by time.
 class LosMarks {
  public:

@@ -10,7 +10,10 @@
 #include <memory>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "apps/log_reader.h"
+#include "apps/run_summary.h"
 #include "apps/sim/family.h"
 #include "apps/sim/scene.h"
 #include "apps/sim/simulator.h"
@@ -161,9 +164,8 @@ std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, double o
           bus.end_on ? 10 : 11};
 }
 
-std::string JsonProportion(const Proportion& p) {
-  return Fmt("{\"successes\": %d, \"trials\": %d, \"rate\": %.6f, \"low\": %.6f, \"high\": %.6f}", p.successes, p.trials,
-             p.rate(), p.low(), p.high());
+nlohmann::ordered_json JsonProportion(const Proportion& p) {
+  return {{"successes", p.successes}, {"trials", p.trials}, {"rate", p.rate()}, {"low", p.low()}, {"high", p.high()}};
 }
 
 std::string Cell(const Proportion& p) {
@@ -583,58 +585,62 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
 
 Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummary& s) {
   // summary.json: the single log's "nlos" keys, then the tables.
-  auto json = OutputFile::Open(o.out_dir + "/summary.json");
-  if (!json.ok()) return json.status();
-  std::FILE* f = json.value()->get();
   const Proportion precision{s.nlos_true_positive, s.nlos_marked}, recall{s.nlos_true_positive, s.nlos_blocked};
-  std::fprintf(f, "{\n  \"scenario\": \"%s\",\n  \"seeds\": \"%llu-%llu\",\n  \"scenes\": %zu,\n  \"nlos_method\": \"%s\",\n",
-               o.scenario.c_str(), static_cast<unsigned long long>(o.first_seed),
-               static_cast<unsigned long long>(o.last_seed), s.scenes.size(), o.nlos_method.c_str());
-  std::fprintf(f,
-               "  \"nlos\": {\"precision\": %.6f, \"recall\": %.6f, \"marked\": %d, \"blocked\": %d, "
-               "\"true_positive\": %d, \"epochs\": %d, \"lidar_epochs\": %d, \"precision_low\": %.6f, "
-               "\"precision_high\": %.6f, \"recall_low\": %.6f, \"recall_high\": %.6f},\n",
-               precision.rate(), recall.rate(), s.nlos_marked, s.nlos_blocked, s.nlos_true_positive, s.nlos_epochs,
-               s.lidar_epochs, precision.low(), precision.high(), recall.low(), recall.high());
-  std::fprintf(f, "  \"nlos_categories\": {\n");
-  for (size_t i = 0; i < s.categories.size(); ++i) {
-    const NlosCategory& c = s.categories[i];
-    std::fprintf(f, "    \"%s\": {\"true_positive\": %d, \"false_positive\": %d, \"false_negative\": %d, "
-                 "\"precision\": %s, \"recall\": %s}%s\n",
-                 c.name.c_str(), c.true_positive, c.false_positive, c.false_negative,
-                 JsonProportion(c.precision()).c_str(), JsonProportion(c.recall()).c_str(),
-                 i + 1 < s.categories.size() ? "," : "");
+  nlohmann::ordered_json j = {
+      {"scenario", o.scenario},
+      {"seeds", std::to_string(o.first_seed) + "-" + std::to_string(o.last_seed)},
+      {"scenes", s.scenes.size()},
+      {"nlos_method", o.nlos_method},
+      {"nlos",
+       {{"precision", precision.rate()},
+        {"recall", recall.rate()},
+        {"marked", s.nlos_marked},
+        {"blocked", s.nlos_blocked},
+        {"true_positive", s.nlos_true_positive},
+        {"epochs", s.nlos_epochs},
+        {"lidar_epochs", s.lidar_epochs},
+        {"precision_low", precision.low()},
+        {"precision_high", precision.high()},
+        {"recall_low", recall.low()},
+        {"recall_high", recall.high()}}}};
+  nlohmann::ordered_json& categories = j["nlos_categories"] = nlohmann::ordered_json::object();
+  for (const NlosCategory& c : s.categories) {
+    categories[c.name] = {{"true_positive", c.true_positive},
+                          {"false_positive", c.false_positive},
+                          {"false_negative", c.false_negative},
+                          {"precision", JsonProportion(c.precision())},
+                          {"recall", JsonProportion(c.recall())}};
   }
-  std::fprintf(f, "  },\n  \"nlos_blocked_unattributed\": %d,\n", s.blocked_unattributed);
-  std::fprintf(f, "  \"detection\": {\"min_visible_points\": %d, \"scans\": %d, \"false_buses\": %d, "
-               "\"within_8m\": %s,\n    \"by_distance\": [\n",
-               o.min_visible_points, s.scans, s.false_buses, JsonProportion(s.within_8m).c_str());
+  j["nlos_blocked_unattributed"] = s.blocked_unattributed;
+  nlohmann::ordered_json detection = {{"min_visible_points", o.min_visible_points},
+                                      {"scans", s.scans},
+                                      {"false_buses", s.false_buses},
+                                      {"within_8m", JsonProportion(s.within_8m)}};
+  nlohmann::ordered_json& by_distance = detection["by_distance"] = nlohmann::ordered_json::array();
   for (size_t k = 0; k < s.by_distance.size(); ++k) {
-    std::fprintf(f, "      {\"min_m\": %g, \"max_m\": %g, \"detected\": %s}%s\n", o.distance_bins_m[k],
-                 o.distance_bins_m[k + 1], JsonProportion(s.by_distance[k].detected).c_str(),
-                 k + 1 < s.by_distance.size() ? "," : "");
+    by_distance.push_back({{"min_m", o.distance_bins_m[k]},
+                           {"max_m", o.distance_bins_m[k + 1]},
+                           {"detected", JsonProportion(s.by_distance[k].detected)}});
   }
-  std::fprintf(f, "    ],\n    \"within_8m_by_category\": {");
-  bool first = true;
+  nlohmann::ordered_json& by_category = detection["within_8m_by_category"] = nlohmann::ordered_json::object();
   for (const DetectionBin& b : s.by_category) {
-    if (b.detected.trials == 0) continue;
-    std::fprintf(f, "%s\n      \"%s\": %s", first ? "" : ",", b.name.c_str(), JsonProportion(b.detected).c_str());
-    first = false;
+    if (b.detected.trials > 0) by_category[b.name] = JsonProportion(b.detected);
   }
-  std::fprintf(f, "\n    }\n  },\n  \"modes\": {");
+  j["detection"] = detection;
+  nlohmann::ordered_json& modes = j["modes"] = nlohmann::ordered_json::object();
   for (size_t k = 0; k < s.modes.size(); ++k) {
-    std::fprintf(f, "%s\n    \"%s\": {\"truth_epochs\": %d, \"mean_3d_m\": %.4f, \"rms_3d_m\": %.4f}", k ? "," : "",
-                 s.modes[k].c_str(), s.mode_epochs[k], s.mode_mean_3d_m[k], s.mode_rms_3d_m[k]);
+    modes[s.modes[k]] = {{"truth_epochs", s.mode_epochs[k]},
+                         {"mean_3d_m", s.mode_mean_3d_m[k]},
+                         {"rms_3d_m", s.mode_rms_3d_m[k]}};
   }
-  std::fprintf(f, "\n  },\n  \"time_s\": {\"simulate\": %.3f, \"solve\": %.3f, \"detect\": %.3f, \"total\": %.3f}\n}\n",
-               s.simulate_s, s.solve_s, s.detect_s, s.total_s);
-  Status st = json.value()->Close();
+  j["time_s"] = {{"simulate", s.simulate_s}, {"solve", s.solve_s}, {"detect", s.detect_s}, {"total", s.total_s}};
+  Status st = WriteJsonFile(o.out_dir + "/summary.json", j);
   if (!st.ok()) return st;
 
   // montecarlo.csv: one row per scene.
   auto csv = OutputFile::Open(o.out_dir + "/montecarlo.csv");
   if (!csv.ok()) return csv.status();
-  f = csv.value()->get();
+  std::FILE* f = csv.value()->get();
   std::fputs("seed,name,rig,lidar_height_m,rig_speed_mps,buses,scans,bus_scans,bus_scans_detected,false_buses,blocked,"
              "marked,true_positive",
              f);

@@ -262,7 +262,7 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
     std::cerr << "skygraph_detect: " << c.io.out << "/nlos.csv: cannot write\n";
     return flags::kExitBadData;
   }
-  std::fputs("gps_week,gps_tow_s,sat,state,reason\n", nlos);
+  std::fputs(kLosMarkCsvHeader, nlos);
   int epochs = 0, matched = 0, no_position = 0, skyplots = 0, nlos_marks = 0;
   ObsEpoch epoch;
   while (obs.Next(&epoch)) {
@@ -291,10 +291,7 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
     if (!r.value()) continue;
     ++matched;
     for (const LosMark& m : marks) {
-      std::string reason = m.reason;
-      std::replace(reason.begin(), reason.end(), ',', ';');
-      std::fprintf(nlos, "%d,%.3f,%s,%s,%s\n", m.time.week(), m.time.tow_s(), m.sat.ToString().c_str(),
-                   LosStateName(m.state), reason.c_str());
+      std::fputs(LosMarkCsvRow(m).c_str(), nlos);
       nlos_marks += m.state == LosState::kNlos ? 1 : 0;
     }
     if (!marker.last().buses_enu.empty() && skyplots < c.io.max_skyplots) {

@@ -16,6 +16,7 @@
 // Adding a flag for a new field is one line in the group.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,6 +24,8 @@
 #include <utility>
 #include <variant>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "core/file_util.h"
 #include "core/status.h"
@@ -264,6 +267,70 @@ FlagSpec<C> Custom(std::string name, std::string help, std::function<V(const C&)
     const V* value = std::get_if<V>(&v);
     CHECK(value != nullptr) << "flag of another type";
     return set(*value, o);
+  };
+  return spec;
+}
+
+namespace internal {
+// The numbers of an optional value as text ("" when unset) and back.
+inline std::string JoinNumbers(const double* v, size_t n) {
+  std::string text;
+  for (size_t i = 0; i < n; ++i) text += (i ? "," : "") + FormatNumber(v[i]);
+  return text;
+}
+inline Status SplitNumbers(const std::string& name, const std::string& text, size_t n, double* out) {
+  auto numbers = ParseNumberList(name, text, n);
+  if (!numbers.ok()) return numbers.status();
+  for (size_t i = 0; i < n; ++i) out[i] = numbers.value()[i];
+  return Status::Ok();
+}
+template <typename V>
+struct OptionalNumbers;  // the numbers of an optional field's value type
+template <>
+struct OptionalNumbers<double> {
+  static constexpr size_t kCount = 1;
+  static const double* Data(const double& v) { return &v; }
+  static double* Data(double& v) { return &v; }
+};
+template <size_t N>
+struct OptionalNumbers<std::array<double, N>> {
+  static constexpr size_t kCount = N;
+  static const double* Data(const std::array<double, N>& v) { return v.data(); }
+  static double* Data(std::array<double, N>& v) { return v.data(); }
+};
+template <int N>
+struct OptionalNumbers<Eigen::Matrix<double, N, 1>> {
+  static constexpr size_t kCount = N;
+  static const double* Data(const Eigen::Matrix<double, N, 1>& v) { return v.data(); }
+  static double* Data(Eigen::Matrix<double, N, 1>& v) { return v.data(); }
+};
+}  // namespace internal
+
+// An optional field (std::optional of double, std::array<double, N> or an
+// Eigen vector) as a string flag of comma-separated numbers; "" leaves it
+// unset (an override of rig.flags, a value taken from a file otherwise).
+template <typename First, typename... Rest>
+FlagSpec<internal::ClassOf<First>> Optional(std::string name, std::string help, First first, Rest... rest) {
+  using C = internal::ClassOf<First>;
+  using O = std::decay_t<decltype(internal::Member(std::declval<C&>(), first, rest...))>;
+  using V = typename O::value_type;
+  using N = internal::OptionalNumbers<V>;
+  FlagSpec<C> spec{name, std::move(help), nullptr, nullptr};
+  spec.get = [=](const C& o) -> FlagValue {
+    const O& value = internal::Member(o, first, rest...);
+    return value ? internal::JoinNumbers(N::Data(*value), N::kCount) : std::string();
+  };
+  spec.set = [=](const FlagValue& v, C* o) {
+    O& value = internal::Member(*o, first, rest...);
+    const std::string& text = internal::Text(v);
+    if (text.empty()) {
+      value.reset();
+      return Status::Ok();
+    }
+    V parsed{};
+    const Status st = internal::SplitNumbers(name, text, N::kCount, N::Data(parsed));
+    if (st.ok()) value = parsed;
+    return st;
   };
   return spec;
 }

@@ -5,21 +5,6 @@
 #include "core/file_util.h"
 
 namespace skygraph::flags {
-namespace {
-
-// An optional vector override of rig.flags: "" keeps the rig's value.
-Status SetOptionalVector(const std::string& name, const std::string& text, std::optional<Eigen::Vector3d>* out) {
-  if (text.empty()) {
-    out->reset();
-    return Status::Ok();
-  }
-  auto v = ParseNumberList(name, text, 3);
-  if (!v.ok()) return v.status();
-  *out = Eigen::Vector3d(v.value()[0], v.value()[1], v.value()[2]);
-  return Status::Ok();
-}
-
-}  // namespace
 
 const FlagGroup<LidarMarkOptions>& LidarMarkFlags() {
   using L = LidarMarkOptions;
@@ -34,31 +19,11 @@ const FlagGroup<LidarMarkOptions>& LidarMarkFlags() {
                  &L::nlos_method),
           Field("lidar_match_tolerance_s", "a scan serves the GNSS epoch within this time, seconds", &L::marker,
                 &LidarNlosOptions::match_tolerance_s),
-          Custom<L, std::string>(
-              "antenna_in_lidar_m", "override rig.flags: antenna phase centre in the LiDAR frame x,y,z, metres",
-              [](const L& o) {
-                const auto& a = o.marker.antenna_in_lidar_m;
-                return a ? FormatNumber(a->x()) + "," + FormatNumber(a->y()) + "," + FormatNumber(a->z()) : "";
-              },
-              [](const std::string& text, L* o) {
-                return SetOptionalVector("antenna_in_lidar_m", text, &o->marker.antenna_in_lidar_m);
-              }),
-          Custom<L, std::string>(
-              "static_heading_deg", "override rig.flags: heading when pose.csv is absent, degrees clockwise from north",
-              [](const L& o) {
-                const auto& h = o.marker.static_heading_deg;
-                return h ? FormatNumber(*h) : std::string();
-              },
-              [](const std::string& text, L* o) {
-                if (text.empty()) {
-                  o->marker.static_heading_deg.reset();
-                  return Status::Ok();
-                }
-                auto h = ParseNumberList("static_heading_deg", text, 1);
-                if (!h.ok()) return h.status();
-                o->marker.static_heading_deg = h.value()[0];
-                return Status::Ok();
-              }),
+          Optional("antenna_in_lidar_m", "override rig.flags: antenna phase centre in the LiDAR frame x,y,z, metres",
+                   &L::marker, &LidarNlosOptions::antenna_in_lidar_m),
+          Optional("static_heading_deg",
+                   "override rig.flags: heading when pose.csv is absent, degrees clockwise from north", &L::marker,
+                   &LidarNlosOptions::static_heading_deg),
       },
       {{"method", "nlos_method"}, {"match_tolerance_s", "lidar_match_tolerance_s"}});
   return group;

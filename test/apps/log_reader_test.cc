@@ -100,6 +100,24 @@ TEST(LosMarks, BadRowsNameFileAndLine) {
   EXPECT_FALSE(LosMarks::ReadCsv(dir + "/missing.csv").ok());
 }
 
+TEST(LosMarks, WrittenRowsReadBackWithFiveFields) {
+  const std::string dir = MakeDir("rows");
+  LosMark m;
+  m.time = GpsTime(2002, 111600.5);
+  m.sat = *SatId::Parse("C07");
+  m.state = LosState::kNlos;
+  m.reason = "bus 0: below the top edge, S 880.3 deg2 > 10.0, C/N0 31.0 < 45.0";
+  const std::string row = LosMarkCsvRow(m);
+  EXPECT_EQ(row, "2002,111600.500,C07,nlos,bus 0: below the top edge; S 880.3 deg2 > 10.0; C/N0 31.0 < 45.0\n");
+  Write(dir + "/nlos.csv", std::string(kLosMarkCsvHeader) + row);
+  auto marks = LosMarks::ReadCsv(dir + "/nlos.csv");
+  ASSERT_TRUE(marks.ok()) << marks.message();
+  ASSERT_EQ(marks->size(), 1u);
+  EXPECT_EQ(marks->marks()[0].sat, m.sat);
+  EXPECT_EQ(marks->marks()[0].state, LosState::kNlos);
+  EXPECT_EQ(marks->marks()[0].reason, "bus 0: below the top edge; S 880.3 deg2 > 10.0; C/N0 31.0 < 45.0");
+}
+
 TEST(ParseSatList, ParsesAndNamesTheBadEntry) {
   auto sats = ParseSatList("G23,G26, C07");
   ASSERT_TRUE(sats.ok());

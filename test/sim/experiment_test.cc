@@ -96,7 +96,10 @@ TEST(Experiment, MonteCarloSubsetOfSeeds) {
   EXPECT_NE(stdout_text.find("seed 5 (random_street_5"), std::string::npos) << stdout_text;
   EXPECT_NE(stdout_text.find("Monte-Carlo over 2 scenes"), std::string::npos) << stdout_text;
   EXPECT_NE(ReadAll(out + "/table.txt").find("recall [95% Wilson]"), std::string::npos);
-  EXPECT_NE(ReadAll(out + "/summary.json").find("\"nlos\": {\"precision\": "), std::string::npos);
+  const auto summary = nlohmann::json::parse(ReadAll(out + "/summary.json"));
+  EXPECT_EQ(summary.at("scenes").get<int>(), 2);
+  EXPECT_GE(summary.at("nlos").at("precision").get<double>(), 0.0);
+  EXPECT_LE(summary.at("nlos").at("recall").get<double>(), 1.0);
   EXPECT_NE(ReadAll(out + "/montecarlo.csv").find("\n5,random_street_5,"), std::string::npos);
   // A bad range is refused with the flag's text.
   const std::string bad = std::string(SKYGRAPH_BINARY_DIR) + "/apps/skygraph_experiment --scenario=" +

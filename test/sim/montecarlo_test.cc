@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/file_util.h"
 
@@ -22,14 +23,6 @@ std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
   std::string line;
   while (std::getline(in, line)) rows.push_back(SplitFields(line, ','));
   return rows;
-}
-
-// The number after "key": in a JSON text, from position from on.
-double JsonNumber(const std::string& json, const std::string& key, size_t from = 0) {
-  const size_t at = json.find("\"" + key + "\": ", from);
-  EXPECT_NE(at, std::string::npos) << key;
-  if (at == std::string::npos) return -1.0;
-  return std::stod(json.substr(at + key.size() + 4));
 }
 
 TEST(MonteCarlo, WilsonIntervalsOfKnownValues) {
@@ -132,20 +125,21 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_EQ(false_buses, s->false_buses);
   EXPECT_EQ(s->by_category[0].detected.trials, s->within_8m.trials);
 
-  // The outputs read back.
-  const std::string json = ReadWholeFile(o.out_dir + "/summary.json");
-  ASSERT_FALSE(json.empty());
-  const size_t nlos = json.find("\"nlos\": {");
-  ASSERT_NE(nlos, std::string::npos);
-  EXPECT_EQ(JsonNumber(json, "marked", nlos), s->nlos_marked);
-  EXPECT_EQ(JsonNumber(json, "blocked", nlos), s->nlos_blocked);
-  EXPECT_EQ(JsonNumber(json, "true_positive", nlos), s->nlos_true_positive);
-  EXPECT_NEAR(JsonNumber(json, "recall", nlos), static_cast<double>(s->nlos_true_positive) / s->nlos_blocked, 1e-6);
-  EXPECT_EQ(JsonNumber(json, "scenes"), 3.0);
-  for (const char* key : {"\"nlos_categories\"", "\"bus < 3 m\"", "\"end-on\"", "\"by_distance\"", "\"within_8m\"",
-                          "\"wls_esf_ne\"", "\"lidar_epochs\""}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key;
-  }
+  // The outputs read back (summary.json parsed with nlohmann-json).
+  const nlohmann::json json = nlohmann::json::parse(ReadWholeFile(o.out_dir + "/summary.json"));
+  const nlohmann::json& nlos = json.at("nlos");
+  EXPECT_EQ(nlos.at("marked").get<int>(), s->nlos_marked);
+  EXPECT_EQ(nlos.at("blocked").get<int>(), s->nlos_blocked);
+  EXPECT_EQ(nlos.at("true_positive").get<int>(), s->nlos_true_positive);
+  EXPECT_NEAR(nlos.at("recall").get<double>(), static_cast<double>(s->nlos_true_positive) / s->nlos_blocked, 1e-9);
+  EXPECT_LE(nlos.at("recall_low").get<double>(), nlos.at("recall").get<double>());
+  EXPECT_GE(nlos.at("recall_high").get<double>(), nlos.at("recall").get<double>());
+  EXPECT_EQ(json.at("scenes").get<int>(), 3);
+  EXPECT_TRUE(json.at("nlos_categories").contains("bus < 3 m"));
+  EXPECT_TRUE(json.at("nlos_categories").contains("end-on"));
+  EXPECT_EQ(json.at("detection").at("by_distance").size(), o.distance_bins_m.size() - 1);
+  EXPECT_EQ(json.at("detection").at("within_8m").at("trials").get<int>(), s->within_8m.trials);
+  EXPECT_TRUE(json.at("modes").contains("wls_esf_ne"));
   const auto rows = ReadCsv(o.out_dir + "/montecarlo.csv");
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0][0], "seed");
