@@ -39,35 +39,6 @@ std::vector<BenchScene>& Scenes() {
   return scenes;
 }
 
-double RayBox(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range) {
-  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-  const double ox = o.x() - b.center_en.x(), oy = o.y() - b.center_en.y();
-  const double lo[3] = {-b.half_length_m, -b.half_width_m, b.z_min_m}, hi[3] = {b.half_length_m, b.half_width_m, b.z_max_m};
-  const double po[3] = {c * ox + s * oy, -s * ox + c * oy, o.z()}, pd[3] = {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
-  double t0 = -kInf, t1 = kInf;
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(pd[k]) < 1e-12) {
-      if (po[k] < lo[k] || po[k] > hi[k]) return kInf;
-      continue;
-    }
-    double ta = (lo[k] - po[k]) / pd[k], tb = (hi[k] - po[k]) / pd[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return kInf;
-  }
-  return t0 > 0.0 && t0 <= max_range ? t0 : kInf;
-}
-
-double RayCylinder(const Cylinder& cyl, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range) {
-  const double ox = o.x() - cyl.center_en.x(), oy = o.y() - cyl.center_en.y();
-  const double a = d.x() * d.x() + d.y() * d.y(), b = 2.0 * (ox * d.x() + oy * d.y());
-  const double disc = b * b - 4.0 * a * (ox * ox + oy * oy - cyl.radius_m * cyl.radius_m);
-  if (a < 1e-12 || disc < 0.0) return kInf;
-  const double t = (-b - std::sqrt(disc)) / (2.0 * a), z = o.z() + t * d.z();
-  return t > 0.0 && t <= max_range && z >= 0.0 && z <= cyl.z_max_m ? t : kInf;
-}
-
 // The reference: all rays of a frozen turn, each against every object within range.
 int RayCast3d(const Scene& scene, const LidarOptions& lo, double t) {
   const SceneSnapshot all = scene.At(t);
@@ -85,10 +56,7 @@ int RayCast3d(const Scene& scene, const LidarOptions& lo, double t) {
     for (int b = 0; b < kHdl32Beams; ++b) {
       const double el = Hdl32BeamElevation_rad(b);
       const Eigen::Vector3d d = rig.R_enu_lidar * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      double best = d.z() < 0.0 ? -rig.lidar_enu_m.z() / d.z() : kInf;
-      for (const Box& box : near.boxes) best = std::min(best, RayBox(box, rig.lidar_enu_m, d, lo.max_range_m));
-      for (const Cylinder& cyl : near.cylinders) best = std::min(best, RayCylinder(cyl, rig.lidar_enu_m, d, lo.max_range_m));
-      hits += best <= lo.max_range_m && best > lo.min_range_m;
+      hits += near.Cast3d(rig.lidar_enu_m, d, lo.max_range_m, lo.min_range_m).has_value();
     }
   }
   return hits;

@@ -225,6 +225,30 @@ bool SceneSnapshot::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
   return false;
 }
 
+std::optional<SceneSnapshot::Hit> SceneSnapshot::Cast3d(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                                        double max_range, double min_range) const {
+  Hit best{kInf, ObjectKind::kGround, -1};
+  if (d.z() < 0.0) best.range_m = -o.z() / d.z();
+  for (const Box& b : boxes) {
+    const double t = RayBox(b, o, d, 0.0, max_range);
+    if (t < best.range_m) best = Hit{t, b.kind, b.id};
+  }
+  for (const Cylinder& cyl : cylinders) {
+    // Entry through the side of the vertical cylinder.
+    const Eigen::Vector2d p = o.head<2>() - cyl.center_en;
+    const double a = d.head<2>().squaredNorm(), bq = 2.0 * p.dot(d.head<2>());
+    const double disc = bq * bq - 4.0 * a * (p.squaredNorm() - cyl.radius_m * cyl.radius_m);
+    if (a < 1e-12 || disc < 0.0) continue;
+    const double t = (-bq - std::sqrt(disc)) / (2.0 * a), z = o.z() + t * d.z();
+    if (t > 0.0 && t <= max_range && z >= 0.0 && z <= cyl.z_max_m && t < best.range_m) {
+      best = Hit{t, cyl.kind, cyl.id};
+    }
+  }
+  // A surface nearer than min_range (the car's own roof) gives no return and hides what is behind it.
+  if (!(best.range_m > min_range && best.range_m <= max_range)) return std::nullopt;
+  return best;
+}
+
 int SceneSnapshot::NearestBlocker(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                   const std::vector<ObjectKind>& kinds) const {
   int best = -1;

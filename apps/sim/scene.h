@@ -120,6 +120,18 @@ struct SceneSnapshot {
   // Index in boxes of the nearest box of the given kinds that the ray (to
   // infinity) enters, -1 when none.
   int NearestBlocker(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const std::vector<ObjectKind>& kinds) const;
+  // The nearest surface along origin + r dir when it lies in (min_range,
+  // max_range] (a nearer one hides what is behind it; the ground up = 0
+  // included: kind kGround, id -1), by a 3-D test of every
+  // box and cylinder: the reference that the LiDAR's column cast is checked
+  // and timed against (test/sim/lidar_test.cc, bench/simulator_bench.cc).
+  struct Hit {
+    double range_m = 0.0;
+    ObjectKind kind = ObjectKind::kGround;
+    int id = -1;  // Box::id or Cylinder::id
+  };
+  std::optional<Hit> Cast3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
+                            double min_range_m = 0.0) const;
 };
 
 // The reflected path of a signal from direction u (unit ENU, towards the

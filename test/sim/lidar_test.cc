@@ -47,59 +47,6 @@ ScenarioOptions Street() {
   return o;
 }
 
-// Entry distance of a 3-D ray into an upright box (slabs), or infinity.
-double RayBox3(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-  const Eigen::Vector2d r = o.head<2>() - b.center_en;
-  const double po[3] = {c * r.x() + s * r.y(), -s * r.x() + c * r.y(), o.z()};
-  const double pd[3] = {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
-  const double lo[3] = {-b.half_length_m, -b.half_width_m, b.z_min_m};
-  const double hi[3] = {b.half_length_m, b.half_width_m, b.z_max_m};
-  double t0 = -kInf, t1 = kInf;
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(pd[k]) < 1e-12) {
-      if (po[k] < lo[k] || po[k] > hi[k]) return kInf;
-      continue;
-    }
-    double ta = (lo[k] - po[k]) / pd[k], tb = (hi[k] - po[k]) / pd[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t0 <= t1 && t0 > 0.0 ? t0 : kInf;
-}
-
-// Entry distance into a vertical cylinder through its side, or infinity.
-double RayCylinder3(const Cylinder& cyl, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const Eigen::Vector2d p = o.head<2>() - cyl.center_en;
-  const double a = d.head<2>().squaredNorm(), b = 2.0 * p.dot(d.head<2>()), c = p.squaredNorm() - cyl.radius_m * cyl.radius_m;
-  const double disc = b * b - 4.0 * a * c;
-  if (a < 1e-12 || disc < 0.0) return kInf;
-  const double t = (-b - std::sqrt(disc)) / (2.0 * a);
-  const double z = o.z() + t * d.z();
-  return t > 0.0 && z >= 0.0 && z <= cyl.z_max_m ? t : kInf;
-}
-
-struct RefHit {
-  double range_m = kInf;
-  ObjectKind kind = ObjectKind::kGround;
-  int id = -1;
-};
-
-RefHit BruteForce(const SceneSnapshot& snap, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m) {
-  RefHit best;
-  if (d.z() < 0.0 && -o.z() / d.z() <= max_range_m) best.range_m = -o.z() / d.z();
-  for (const Box& b : snap.boxes) {
-    const double t = RayBox3(b, o, d);
-    if (t <= max_range_m && t < best.range_m) best = RefHit{t, b.kind, b.id};
-  }
-  for (const Cylinder& c : snap.cylinders) {
-    const double t = RayCylinder3(c, o, d);
-    if (t <= max_range_m && t < best.range_m) best = RefHit{t, c.kind, c.id};
-  }
-  return best;
-}
-
 TEST(Lidar, ColumnCastEqualsBruteForceRayCast) {
   for (const bool moving_traffic : {false, true}) {
     ScenarioOptions o = Street();
@@ -119,8 +66,10 @@ TEST(Lidar, ColumnCastEqualsBruteForceRayCast) {
       for (int b = 0; b < kHdl32Beams; ++b) {
         const double el = Hdl32BeamElevation_rad(b);
         const Eigen::Vector3d d_lidar(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-        const RefHit ref = BruteForce(snap, rig.lidar_enu_m, rig.R_enu_lidar * d_lidar, lo.max_range_m);
-        if (!(ref.range_m <= lo.max_range_m) || ref.range_m <= lo.min_range_m) continue;
+        // The reference: every box and cylinder tested in 3-D (SceneSnapshot::Cast3d).
+        const auto hit = snap.Cast3d(rig.lidar_enu_m, rig.R_enu_lidar * d_lidar, lo.max_range_m, lo.min_range_m);
+        if (!hit) continue;
+        const SceneSnapshot::Hit& ref = *hit;
         ASSERT_LT(k, r.range_m.size());
         const bool same = std::abs(r.range_m[k] - ref.range_m) < 1e-3 && r.kind[k] == ref.kind && r.id[k] == ref.id &&
                           r.ring[k] == b && (r.dir_lidar[k].cast<double>() - d_lidar).norm() < 1e-6;
