@@ -66,7 +66,10 @@ Result<std::vector<LidarScanEntry>> ReadLidarIndex(const std::string& path) {
       return Result<std::vector<LidarScanEntry>>::Error(in.Where("expected gps_week,gps_tow_s,file"));
     }
     LidarScanEntry e;
-    e.time = GpsTime(static_cast<int>(week), tow);
+    if (!GpsTimeFromWeekTow(week, tow, &e.time)) {
+      return Result<std::vector<LidarScanEntry>>::Error(in.Where(
+          "expected a whole GPS week 0-" + std::to_string(kMaxGpsWeek) + " and seconds of week 0-604800"));
+    }
     e.path = f[2][0] == '/' ? f[2] : dir + "/" + f[2];
     if (!out.empty() && e.time < out.back().time) {
       return Result<std::vector<LidarScanEntry>>::Error(in.Where("rows are not in time order"));
@@ -129,7 +132,10 @@ Result<std::vector<PoseRow>> ReadPoseCsv(const std::string& path) {
       return Result<std::vector<PoseRow>>::Error(in.Where("expected gps_week,gps_tow_s,roll_deg,pitch_deg,heading_deg"));
     }
     PoseRow p;
-    p.time = GpsTime(static_cast<int>(v[0]), v[1]);
+    if (!GpsTimeFromWeekTow(v[0], v[1], &p.time)) {
+      return Result<std::vector<PoseRow>>::Error(in.Where("expected a whole GPS week 0-" + std::to_string(kMaxGpsWeek) +
+                                                          " and seconds of week 0-604800"));
+    }
     p.attitude.roll_rad = v[2] * kDegToRad;
     p.attitude.pitch_rad = v[3] * kDegToRad;
     p.attitude.heading_rad = v[4] * kDegToRad;

@@ -94,7 +94,10 @@ Result<LosMarks> LosMarks::ReadCsv(const std::string& path) {
     const auto sat = SatId::Parse(f[2]);
     if (!sat) return Result<LosMarks>::Error(in.Where("bad satellite '" + f[2] + "'"));
     LosMark m;
-    m.time = GpsTime(static_cast<int>(week), tow);
+    if (!GpsTimeFromWeekTow(week, tow, &m.time)) {
+      return Result<LosMarks>::Error(in.Where("expected a whole GPS week 0-" + std::to_string(kMaxGpsWeek) +
+                                              " and seconds of week 0-604800"));
+    }
     m.sat = *sat;
     if (f.size() >= 4 && !f[3].empty() && !ParseLosState(f[3], &m.state)) {
       return Result<LosMarks>::Error(in.Where("bad state '" + f[3] + "' (unknown, los, nlos, near_boundary)"));

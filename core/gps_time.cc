@@ -54,6 +54,22 @@ int DayOfYear(const CalendarTime& cal) {
                           DaysFromCivil(cal.year, 1, 1)) + 1;
 }
 
+bool IsValidCalendar(const CalendarTime& c) {
+  if (c.year < 1980 || c.year > 2200 || c.month < 1 || c.month > 12 || c.day < 1) return false;
+  static constexpr int kDaysInMonth[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (c.year % 4 == 0 && c.year % 100 != 0) || c.year % 400 == 0;
+  const int days = (c.month == 2 && !leap) ? 28 : kDaysInMonth[c.month - 1];
+  return c.day <= days && c.hour >= 0 && c.hour <= 23 && c.minute >= 0 && c.minute <= 59 && c.second >= 0.0 &&
+         c.second < 61.0;
+}
+
+bool GpsTimeFromWeekTow(double week, double tow_s, GpsTime* t) {
+  if (!(week >= 0.0 && week <= kMaxGpsWeek && week == std::floor(week))) return false;
+  if (!(tow_s >= 0.0 && tow_s <= kSecondsPerWeek)) return false;
+  *t = GpsTime(static_cast<int>(week), tow_s);
+  return true;
+}
+
 GpsTime::GpsTime(int week, double tow_s) : week_(week), tow_s_(tow_s) {
   if (tow_s_ >= kSecondsPerWeek || tow_s_ < 0.0) {
     const double weeks = std::floor(tow_s_ / kSecondsPerWeek);

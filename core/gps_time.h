@@ -79,6 +79,19 @@ class GpsTime {
   double tow_s_ = 0.0;  // in [0, 604800)
 };
 
+// Time fields as a file gives them. Readers check them with these before
+// converting (GpsTime's arithmetic assumes sane values) and refuse others
+// with a "file:line" message.
+// A calendar time readers accept: year 1980-2200, a real date, hour 0-23,
+// minute 0-59, 0 <= second < 61 (a leap second).
+bool IsValidCalendar(const CalendarTime& cal);
+// GPS week and seconds of week of a text table (CSV, RTKLIB .pos): *t and
+// true when week is a whole number in [0, kMaxGpsWeek] (up to 2200-12-31)
+// and 0 <= tow_s <= 604800; false for anything else (non-finite, fractional,
+// negative, out of range).
+inline constexpr int kMaxGpsWeek = 11530;
+bool GpsTimeFromWeekTow(double week, double tow_s, GpsTime* t);
+
 // GPST - UTC in seconds at a given UTC calendar time (table of IERS leap
 // seconds, 1981 to 2017; constant afterwards).
 int LeapSecondsAtUtc(const CalendarTime& utc);

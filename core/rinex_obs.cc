@@ -132,16 +132,6 @@ GpsTime ToGpst(const CalendarTime& cal, TimeSystem system) {
   return GpsTime::FromCalendar(cal);
 }
 
-bool ValidCalendar(const CalendarTime& c) {
-  if (c.year < 1980 || c.year > 2200 || c.month < 1 || c.month > 12 || c.day < 1) return false;
-  static constexpr int kDaysInMonth[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-  const bool leap = (c.year % 4 == 0 && c.year % 100 != 0) || c.year % 400 == 0;
-  const int days = (c.month == 2 && !leap) ? 28 : kDaysInMonth[c.month - 1];
-  // Seconds up to 61 allow a leap second; RINEX writes no other overflow.
-  return c.day <= days && c.hour >= 0 && c.hour <= 23 && c.minute >= 0 && c.minute <= 59 && c.second >= 0.0 &&
-         c.second < 61.0;
-}
-
 // RINEX 2 names of pseudoranges mapped to RINEX 3.03 codes; "" when the
 // type is not a pseudorange this reader knows. Carrier, Doppler and C/N0 in
 // RINEX 2 go with the band digit (L1, D1, S1), not with the code.
@@ -738,7 +728,7 @@ RinexObsReader::Impl::Outcome RinexObsReader::Impl::ReadEpoch3(ObsEpoch* epoch, 
                        ParseIntField(Sub(line, 10, 2), &cal.day) == FieldParse::kOk &&
                        ParseIntField(Sub(line, 13, 2), &cal.hour) == FieldParse::kOk &&
                        ParseIntField(Sub(line, 16, 2), &cal.minute) == FieldParse::kOk &&
-                       ParseRealField(Sub(line, 18, 11), &cal.second) == FieldParse::kOk && ValidCalendar(cal);
+                       ParseRealField(Sub(line, 18, 11), &cal.second) == FieldParse::kOk && IsValidCalendar(cal);
   if (!time_ok && !event) {
     return Skip(stats,
                 Where("bad epoch time " + Quote(Sub(line, 2, 27)) +
@@ -851,7 +841,7 @@ RinexObsReader::Impl::Outcome RinexObsReader::Impl::ReadEpoch2(ObsEpoch* epoch, 
                        ParseIntField(Sub(line, 13, 2), &cal.minute) == FieldParse::kOk &&
                        ParseRealField(Sub(line, 15, 11), &cal.second) == FieldParse::kOk;
   cal.year = yy >= 80 ? 1900 + yy : 2000 + yy;
-  if (!time_ok || !ValidCalendar(cal)) {
+  if (!time_ok || !IsValidCalendar(cal)) {
     return Skip(stats,
                 Where("bad epoch time " + Quote(Sub(line, 1, 25)) +
                       " (expected yy mm dd hh mm ss.sssssss in columns 2-26)"),

@@ -147,22 +147,19 @@ Result<std::vector<PosRecord>> ReadRtklibPos(const std::string& path) {
     size_t k = 0;
     if (tok.size() >= 2 && tok[0].find('/') != std::string::npos) {
       CalendarTime cal;
-      double hh = 0, mm = 0, ss = 0;
       if (std::sscanf(tok[0].c_str(), "%d/%d/%d", &cal.year, &cal.month, &cal.day) != 3 ||
-          std::sscanf(tok[1].c_str(), "%lf:%lf:%lf", &hh, &mm, &ss) != 3) {
+          std::sscanf(tok[1].c_str(), "%d:%d:%lf", &cal.hour, &cal.minute, &cal.second) != 3 ||
+          !IsValidCalendar(cal)) {
         return Result<std::vector<PosRecord>>::Error(in.Where("expected a date 'yyyy/mm/dd hh:mm:ss'"));
       }
-      cal.hour = static_cast<int>(hh);
-      cal.minute = static_cast<int>(mm);
-      cal.second = ss;
       r.time = GpsTime::FromCalendar(cal);
       k = 2;
     } else {
       double week = 0, tow = 0;
-      if (tok.size() < 2 || !ToDouble(tok[0], &week) || !ToDouble(tok[1], &tow)) {
+      if (tok.size() < 2 || !ToDouble(tok[0], &week) || !ToDouble(tok[1], &tow) ||
+          !GpsTimeFromWeekTow(week, tow, &r.time)) {
         return Result<std::vector<PosRecord>>::Error(in.Where("expected 'week tow' or a date at the start of the line"));
       }
-      r.time = GpsTime(static_cast<int>(week), tow);
       k = 2;
     }
     double a = 0, b = 0, c = 0, q = 0, ns = 0;
@@ -171,6 +168,9 @@ Result<std::vector<PosRecord>> ReadRtklibPos(const std::string& path) {
       return Result<std::vector<PosRecord>>::Error(in.Where("expected three coordinates, Q and ns"));
     }
     r.pos_ecef_m = llh ? LlhToEcef(Llh{a * kDegToRad, b * kDegToRad, c}) : Eigen::Vector3d(a, b, c);
+    if (!(q >= 0 && q <= 9 && ns >= 0 && ns <= 999)) {
+      return Result<std::vector<PosRecord>>::Error(in.Where("expected Q in 0-9 and ns in 0-999"));
+    }
     r.quality = static_cast<int>(q);
     r.num_sats = static_cast<int>(ns);
     out.push_back(r);
@@ -197,7 +197,11 @@ Result<Truth> Truth::ReadCsv(const std::string& path) {
     if (std::abs(lat) > 90.0 || std::abs(lon) > 360.0) {
       return Result<Truth>::Error(in.Where("latitude or longitude out of range"));
     }
-    const GpsTime t(static_cast<int>(week), tow);
+    GpsTime t;
+    if (!GpsTimeFromWeekTow(week, tow, &t)) {
+      return Result<Truth>::Error(in.Where("expected a whole GPS week 0-" + std::to_string(kMaxGpsWeek) +
+                                           " and seconds of week 0-604800"));
+    }
     if (!truth.times_.empty() && !(t > truth.times_.back())) {
       return Result<Truth>::Error(in.Where("rows are not in increasing time order"));
     }

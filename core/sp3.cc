@@ -88,17 +88,13 @@ GpsTime ToGpst(const CalendarTime& cal, TimeScale scale) {
 }
 
 bool ValidCalendar(int year, int month, int day, int hour, int minute, double second, CalendarTime* cal) {
-  if (year < 1980 || year > 2200 || month < 1 || month > 12 || day < 1 || day > 31 || hour < 0 || hour > 23 ||
-      minute < 0 || minute > 59 || !(second >= 0.0 && second < 61.0)) {
-    return false;
-  }
   cal->year = year;
   cal->month = month;
   cal->day = day;
   cal->hour = hour;
   cal->minute = minute;
   cal->second = second;
-  return true;
+  return IsValidCalendar(*cal);
 }
 
 // Satellite of a precise-product record: nullopt with *ignored set for a

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <lzf.h>
@@ -22,6 +23,11 @@ struct PcdField {
   int count = 1;
   int offset = 0;  // bytes from the start of a point (binary layout)
 };
+
+// Values per field at most (a PCD descriptor field such as FPFH has 33):
+// keeps the point size within an int.
+constexpr long kMaxFieldCount = 1 << 16;
+constexpr size_t kMaxFields = 1024;
 
 struct PcdHeader {
   std::vector<PcdField> fields;
@@ -100,6 +106,7 @@ Result<PcdHeader> ReadPcdHeader(const std::string& path) {
   if (h.data.empty()) return Result<PcdHeader>::Error(path + ":" + std::to_string(line_no) + ": no DATA line: not a PCD file or truncated header");
   const size_t n = h.fields.size();
   if (n == 0) return Result<PcdHeader>::Error(path + ": header has no FIELDS");
+  if (n > kMaxFields) return Result<PcdHeader>::Error(path + ": more than " + std::to_string(kMaxFields) + " FIELDS");
   if ((!sizes.empty() && sizes.size() != n) || (!types.empty() && types.size() != n) ||
       (!counts.empty() && counts.size() != n)) {
     return Result<PcdHeader>::Error(path + ": FIELDS, SIZE, TYPE and COUNT have different lengths");
@@ -120,15 +127,26 @@ Result<PcdHeader> ReadPcdHeader(const std::string& path) {
       }
       f.type = types[i][0];
     }
+    if (f.type == 'F' && f.size != 4 && f.size != 8) {
+      return Result<PcdHeader>::Error(path + ": field " + f.name + ": TYPE F needs SIZE 4 or 8, found " +
+                                      std::to_string(f.size));
+    }
     if (!counts.empty()) {
-      if (!ParseLong(counts[i], &v) || v < 1) return Result<PcdHeader>::Error(path + ": bad COUNT '" + counts[i] + "'");
+      if (!ParseLong(counts[i], &v) || v < 1 || v > kMaxFieldCount) {
+        return Result<PcdHeader>::Error(path + ": bad COUNT '" + counts[i] + "' (1-" + std::to_string(kMaxFieldCount) + ")");
+      }
       f.count = static_cast<int>(v);
     }
     f.offset = offset;
     offset += f.size * f.count;
   }
   h.point_bytes = offset;
-  if (h.points < 0) h.points = h.width * h.height;
+  if (h.points < 0) {
+    if (h.height > 0 && h.width > std::numeric_limits<long>::max() / h.height) {
+      return Result<PcdHeader>::Error(path + ": WIDTH x HEIGHT overflows");
+    }
+    h.points = h.width * h.height;
+  }
   if (h.Index("x") < 0 || h.Index("y") < 0 || h.Index("z") < 0) {
     return Result<PcdHeader>::Error(path + ": fields x, y and z are required");
   }
@@ -154,10 +172,12 @@ double FieldValue(const uint8_t* p, const PcdField& f) {
     case 'U':
       if (f.size == 1) return *p;
       if (f.size == 2) { uint16_t v; std::memcpy(&v, p, 2); return v; }
+      if (f.size == 8) { uint64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v); }
       { uint32_t v; std::memcpy(&v, p, 4); return v; }
     default:
       if (f.size == 1) return static_cast<int8_t>(*p);
       if (f.size == 2) { int16_t v; std::memcpy(&v, p, 2); return v; }
+      if (f.size == 8) { int64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v); }
       { int32_t v; std::memcpy(&v, p, 4); return v; }
   }
 }
@@ -169,16 +189,22 @@ struct OptionalFields {
 };
 
 // Appends one point. A point with a non-finite coordinate or time is dropped
-// and counted; false (an error for the caller) when its ring is not a beam number.
+// and counted, as is one whose float64 coordinate or time overflows the
+// float32 of Scan (|v| > 3.4e38); false (an error for the caller) when its
+// ring is not a beam number.
 bool AddPoint(double x, double y, double z, const OptionalFields& has, double intensity, double ring, double time,
               Scan* scan) {
   if (has.ring >= 0 && !(ring >= 0.0 && ring <= 65535.0 && ring == std::floor(ring))) return false;
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (has.time >= 0 && !std::isfinite(time))) {
+  const auto fits = [](double v) { return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max(); };
+  if (!fits(x) || !fits(y) || !fits(z) || (has.time >= 0 && !fits(time))) {
     ++scan->nonfinite_dropped;
     return true;
   }
   scan->points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-  if (has.intensity >= 0) scan->intensity.push_back(static_cast<float>(intensity));
+  if (has.intensity >= 0) {
+    scan->intensity.push_back(fits(intensity) ? static_cast<float>(intensity)
+                                              : std::numeric_limits<float>::quiet_NaN());
+  }
   if (has.ring >= 0) scan->ring.push_back(static_cast<uint16_t>(ring));
   if (has.time >= 0) scan->time_s.push_back(static_cast<float>(time));
   return true;

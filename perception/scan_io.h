@@ -2,7 +2,7 @@
 //   .pcd  PCL PCD v0.7, DATA ascii | binary | binary_compressed, fields x y z
 //         (float32 or float64) and optionally intensity;
 //   .bin  KITTI Velodyne layout: float32 x, y, z, intensity per point.
-// Points with a non-finite coordinate are dropped and counted; a file without
+// Points with a non-finite coordinate (or a float64 one beyond float32) are dropped and counted; a file without
 // any finite point, a truncated body or a bad header is an error naming the
 // file (and the line for ascii PCD).
 #pragma once

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 
 #include "apps/sim/scene.h"
@@ -32,6 +33,14 @@ bool ToDouble(const std::string& s, double* v) {
   char* end = nullptr;
   *v = std::strtod(s.c_str(), &end);
   return end != nullptr && *end == '\0' && std::isfinite(*v);
+}
+
+// A whole number within the range of int ("2051", "1e3"); Validate() checks the meaning.
+bool ToInt(const std::string& s, int* v) {
+  double d = 0.0;
+  if (!ToDouble(s, &d) || d != std::floor(d) || std::abs(d) > std::numeric_limits<int>::max()) return false;
+  *v = static_cast<int>(d);
+  return true;
 }
 
 std::string Num(double v) {
@@ -150,13 +159,9 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
     if (value.empty() || *end != '\0' || value[0] == '-') return bad("a non-negative integer");
     o->seed = seed;
   } else if (name == "start_gps_week") {
-    double w = 0.0;
-    if (!ToDouble(value, &w) || w != std::floor(w)) return bad("an integer GPS week");
-    o->start_gps_week = static_cast<int>(w);
+    if (!ToInt(value, &o->start_gps_week)) return bad("an integer GPS week");
   } else if (name == "lidar_keep_every") {
-    double k = 0.0;
-    if (!ToDouble(value, &k) || k != std::floor(k)) return bad("an integer");
-    o->lidar_keep_every = static_cast<int>(k);
+    if (!ToInt(value, &o->lidar_keep_every)) return bad("an integer");
   } else if (name == "lidar") {
     if (value == "true" || value == "1") o->lidar = true;
     else if (value == "false" || value == "0") o->lidar = false;

@@ -109,5 +109,15 @@ TEST(ParseSatList, ParsesAndNamesTheBadEntry) {
   EXPECT_NE(ParseSatList("G23,K1").message().find("bad satellite 'K1'"), std::string::npos);
 }
 
+
+TEST(LosMarks, TimesOutOfRangeNameTheLine) {
+  const std::string dir = MakeDir("rangemarks");
+  for (const char* row : {"2051,1e18,G05", "99999999999,100,G05", "-3,100,G05", "2051,-1,G05"}) {
+    Write(dir + "/m.csv", std::string("gps_week,gps_tow_s,sat\n") + row + "\n");
+    const std::string m = LosMarks::ReadCsv(dir + "/m.csv").message();
+    EXPECT_NE(m.find("m.csv:2: expected a whole GPS week"), std::string::npos) << row << ": " << m;
+  }
+}
+
 }  // namespace
 }  // namespace skygraph

@@ -1,5 +1,9 @@
 #include "core/gps_time.h"
 
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 namespace skygraph {
@@ -90,6 +94,52 @@ TEST(GpsTime, DayOfYearAndString) {
   EXPECT_EQ(DayOfYear({2019, 4, 28, 0, 0, 0.0}), 118);  // hksc1180.19n
   EXPECT_EQ(GpsTime(2051, 45874.0).ToString(1), "2019-04-28 12:44:34.0 GPST");
   EXPECT_EQ(GpsTime(2051, 45873.99999).ToString(3), "2019-04-28 12:44:34.000 GPST");
+}
+
+
+// The checks readers make on time fields before converting (issue 13: a fuzzed
+// tow of 1e18 overflowed the int week inside GpsTime).
+TEST(GpsTime, FromWeekTowAcceptsOnlyWholeWeeksAndSecondsOfWeek) {
+  GpsTime t;
+  ASSERT_TRUE(GpsTimeFromWeekTow(2051, 46701.5, &t));
+  EXPECT_EQ(t.week(), 2051);
+  EXPECT_DOUBLE_EQ(t.tow_s(), 46701.5);
+  ASSERT_TRUE(GpsTimeFromWeekTow(2051, 604800.0, &t));  // the end of the week is the next week's start
+  EXPECT_EQ(t.week(), 2052);
+  EXPECT_DOUBLE_EQ(t.tow_s(), 0.0);
+  EXPECT_TRUE(GpsTimeFromWeekTow(0, 0.0, &t));
+  EXPECT_TRUE(GpsTimeFromWeekTow(kMaxGpsWeek, 0.0, &t));
+  t = GpsTime(7, 7.0);
+  for (const auto& [week, tow] : std::vector<std::pair<double, double>>{
+           {2051.5, 0.0}, {-1.0, 0.0}, {kMaxGpsWeek + 1.0, 0.0}, {1e18, 0.0}, {2051, -0.001}, {2051, 604800.001},
+           {2051, 1e18}, {std::nan(""), 0.0}, {2051, std::nan("")}, {2051, HUGE_VAL}}) {
+    EXPECT_FALSE(GpsTimeFromWeekTow(week, tow, &t)) << week << " " << tow;
+  }
+  EXPECT_EQ(t.week(), 7);  // untouched on refusal
+}
+
+TEST(GpsTime, ValidCalendar) {
+  CalendarTime c;
+  c.year = 2020;
+  c.month = 2;
+  c.day = 29;
+  c.hour = 23;
+  c.minute = 59;
+  c.second = 60.5;  // a leap second
+  EXPECT_TRUE(IsValidCalendar(c));
+  c.year = 2019;
+  EXPECT_FALSE(IsValidCalendar(c));  // not a leap year
+  c.day = 28;
+  EXPECT_TRUE(IsValidCalendar(c));
+  for (auto broken : {+[](CalendarTime* x) { x->year = 1979; }, +[](CalendarTime* x) { x->year = 2201; },
+                      +[](CalendarTime* x) { x->month = 13; }, +[](CalendarTime* x) { x->day = 0; },
+                      +[](CalendarTime* x) { x->hour = 24; }, +[](CalendarTime* x) { x->minute = -1; },
+                      +[](CalendarTime* x) { x->second = 61.0; }, +[](CalendarTime* x) { x->second = std::nan(""); },
+                      +[](CalendarTime* x) { x->month = 1000000000; }}) {
+    CalendarTime b = c;
+    broken(&b);
+    EXPECT_FALSE(IsValidCalendar(b));
+  }
 }
 
 }  // namespace

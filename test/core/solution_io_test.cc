@@ -95,5 +95,30 @@ TEST(ErrorStats, KnownValues) {
   EXPECT_EQ(ComputeErrorStats({}).count, 0);
 }
 
+
+// Times out of range are errors naming the line (fuzz_truth, fuzz_rtklib_pos
+// found them overflowing the int week).
+TEST(Truth, TimesOutOfRangeNameTheLine) {
+  const std::string path = TempPath("truth_range.csv");
+  for (const char* row : {"2051,1e18,22.3,114.1,10", "1e12,100,22.3,114.1,10", "-1,100,22.3,114.1,10",
+                          "2051.5,100,22.3,114.1,10"}) {
+    std::ofstream(path) << "2051,99,22.3,114.1,10\n" << row << "\n";
+    auto t = Truth::ReadCsv(path);
+    ASSERT_FALSE(t.ok()) << row;
+    EXPECT_NE(t.message().find("truth_range.csv:2: expected a whole GPS week"), std::string::npos) << t.message();
+  }
+}
+
+TEST(PosFile, BadTimesAndCountsNameTheLine) {
+  const std::string path = TempPath("bad_times.pos");
+  for (const char* row : {"2051 1e300 1 2 3 5 8", "2019/04/28 99999999999:00:00 22.3 114.1 5 5 8",
+                          "2019/02/30 12:00:00 22.3 114.1 5 5 8", "2051 100 1 2 3 5 1e300"}) {
+    std::ofstream(path) << "%  GPST x-ecef(m)\n" << row << "\n";
+    auto r = ReadRtklibPos(path);
+    ASSERT_FALSE(r.ok()) << row;
+    EXPECT_NE(r.message().find("bad_times.pos:2: expected"), std::string::npos) << r.message();
+  }
+}
+
 }  // namespace
 }  // namespace skygraph

@@ -181,5 +181,17 @@ TEST(LidarNlos, MissingScanFileIsAnErrorAtMark) {
   EXPECT_NE(r.message().find("gone.pcd"), std::string::npos);
 }
 
+
+TEST(LidarNlos, IndexAndPoseTimesOutOfRangeNameTheLine) {
+  const std::string dir = ::testing::TempDir() + "/lidar_nlos_range";
+  ::mkdir(dir.c_str(), 0755);
+  std::ofstream(dir + "/index.csv") << "gps_week,gps_tow_s,file\n2051,1e18,a.pcd\n";
+  const std::string index = ReadLidarIndex(dir + "/index.csv").message();
+  EXPECT_NE(index.find("index.csv:2: expected a whole GPS week"), std::string::npos) << index;
+  std::ofstream(dir + "/pose.csv") << "gps_week,gps_tow_s,roll_deg,pitch_deg,heading_deg\n2051,1,0,0,0\n1e12,2,0,0,0\n";
+  const std::string pose = ReadPoseCsv(dir + "/pose.csv").message();
+  EXPECT_NE(pose.find("pose.csv:3: expected a whole GPS week"), std::string::npos) << pose;
+}
+
 }  // namespace
 }  // namespace skygraph

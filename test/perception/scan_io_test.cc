@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <pcl/PCLPointCloud2.h>
@@ -196,6 +199,24 @@ TEST(ScanIo, TruncatedBinaryIsAnError) {
   EXPECT_NE(scan.message().find(path), std::string::npos);
 }
 
+// Header combinations the binary decoder cannot read are refused before the
+// body is touched (fuzz_pcd: TYPE F with SIZE 2 read 4 bytes past the body).
+TEST(ScanIo, ImpossibleFieldLayoutsAreErrors) {
+  const std::string path = TempPath("layout.pcd");
+  const std::string tail = "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n" + std::string(64, '\0');
+  for (const auto& [fields, message] : std::vector<std::pair<std::string, std::string>>{
+           {"FIELDS x y z intensity\nSIZE 4 4 4 2\nTYPE F F F F\nCOUNT 1 1 1 1\n", "TYPE F needs SIZE 4 or 8"},
+           {"FIELDS x y z\nSIZE 4 4 1\nTYPE F F F\nCOUNT 1 1 1\n", "TYPE F needs SIZE 4 or 8"},
+           {"FIELDS x y z d\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 99999999999\n", "bad COUNT"}}) {
+    WriteText(path, "VERSION 0.7\n" + fields + tail);
+    auto scan = ReadScan(path);
+    ASSERT_FALSE(scan.ok()) << fields;
+    EXPECT_NE(scan.message().find(message), std::string::npos) << scan.message();
+  }
+  WriteText(path, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 9223372036854775807\nHEIGHT 4\nDATA binary\n");
+  EXPECT_NE(ReadScan(path).message().find("WIDTH x HEIGHT overflows"), std::string::npos);
+}
+
 TEST(ScanIo, AsciiErrorsNameTheLine) {
   const std::string path = TempPath("e.pcd");
   WriteText(path, std::string(kHeader) + "1 2 3 4\n1 2 x 4\n5 6 7 8\n");
@@ -263,6 +284,23 @@ TEST(ScanIo, KittiBin) {
   EXPECT_NE(scan.message().find("empty scan"), std::string::npos) << scan.message();
   EXPECT_FALSE(ReadScan(TempPath("missing.pcd")).ok());
   EXPECT_NE(ReadScan("x.las").message().find("unknown scan format"), std::string::npos);
+}
+
+
+// A float64 coordinate beyond the float32 range of Scan is dropped and counted
+// (fuzz_pcd: it became an infinite point).
+TEST(ScanIo, Float64BeyondFloat32IsDroppedAndCounted) {
+  const std::string path = TempPath("f64.pcd");
+  const std::string header =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA binary\n";
+  const double xyz[9] = {1.0, 2.0, 3.0, 1e300, 2.0, 3.0, 4.0, 5.0, -1e39};
+  std::string body(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  WriteText(path, header + body);
+  auto scan = ReadScan(path);
+  ASSERT_TRUE(scan.ok()) << scan.message();
+  ASSERT_EQ(scan->points.size(), 1u);
+  EXPECT_EQ(scan->points[0], Eigen::Vector3f(1.0f, 2.0f, 3.0f));
+  EXPECT_EQ(scan->nonfinite_dropped, 2u);
 }
 
 }  // namespace

@@ -78,6 +78,19 @@ TEST(Scenario, MalformedValueNamesFileAndLine) {
       << o2.message();
 }
 
+// Integer flags beyond int are malformed, not converted (fuzz_scenario found
+// --lidar_keep_every=1.8e32 overflowing the int).
+TEST(Scenario, IntegerBeyondIntNamesFileAndLine) {
+  for (const char* flag : {"--lidar_keep_every=177777777777777777777777777777770", "--start_gps_week=1e300",
+                           "--start_gps_week=-3000000000"}) {
+    const std::string path = WriteScenario("int_overflow.flags", std::string(flag) + "\n");
+    auto o = ReadScenarioFile(path);
+    ASSERT_FALSE(o.ok()) << flag;
+    EXPECT_NE(o.message().find(path + ":9: "), std::string::npos) << o.message();
+    EXPECT_NE(o.message().find("an integer"), std::string::npos) << o.message();
+  }
+}
+
 TEST(Scenario, BusInsideBuildingFails) {
   // Lateral 20 m: beyond the facades at 14 m.
   const std::string path = WriteScenario("bus_in_building.flags", "--vehicle=bus,50,20,0\n");
