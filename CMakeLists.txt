@@ -6,14 +6,38 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(SKYGRAPH_BUILD_TESTS "Build the unit tests" ON)
-option(SKYGRAPH_BUILD_BENCH "Build the benchmarks" ON)
+# SKYGRAPH_FUZZ: the libFuzzer targets of test/fuzz (clang only, e.g.
+# CC=clang-14 CXX=clang++-14; scripts/fuzz_build.sh). SKYGRAPH_SANITIZE: every
+# target with AddressSanitizer + UndefinedBehaviorSanitizer (scripts/sanitize.sh).
+# docs/robustness.md describes both.
+option(SKYGRAPH_FUZZ "Build the libFuzzer targets fuzz_<reader> (clang; ASan + UBSan)" OFF)
+option(SKYGRAPH_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(SKYGRAPH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SKYGRAPH_FUZZ=ON needs clang (CC=clang-14 CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  set(skygraph_default_tests OFF)  # the fuzz build holds the fuzz targets only
+else()
+  set(skygraph_default_tests ON)
+endif()
+option(SKYGRAPH_BUILD_TESTS "Build the unit tests" ${skygraph_default_tests})
+option(SKYGRAPH_BUILD_BENCH "Build the benchmarks" ${skygraph_default_tests})
 
-# C++17 and warnings as errors on our own targets only (STYLE.md section 8).
+# C++17 and warnings as errors on our own targets only (STYLE.md section 8);
+# the sanitizers of SKYGRAPH_FUZZ / SKYGRAPH_SANITIZE on the same targets.
 function(skygraph_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_17)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  if(SKYGRAPH_FUZZ OR SKYGRAPH_SANITIZE)
+    set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    if(SKYGRAPH_FUZZ)
+      target_compile_options(${target} PRIVATE ${sanitizers} -fsanitize=fuzzer-no-link -g)
+    else()
+      target_compile_options(${target} PRIVATE ${sanitizers})
+    endif()
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
 endfunction()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -38,6 +62,9 @@ if(SKYGRAPH_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(test)
+endif()
+if(SKYGRAPH_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()
 if(SKYGRAPH_BUILD_BENCH)
   find_package(benchmark REQUIRED)

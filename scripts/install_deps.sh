@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages Skygraph needs, only those that are missing.
-# Usage: bash scripts/install_deps.sh   (as root, or with sudo available)
+# Usage: bash scripts/install_deps.sh [--fuzz]   (as root, or with sudo available)
+#   --fuzz  also the optional group of the fuzz build (scripts/fuzz_build.sh,
+#           docs/robustness.md): clang-14 and its sanitizer/libFuzzer runtimes.
 set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
@@ -8,6 +10,13 @@ PACKAGES=(
   libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev liblzf-dev rtklib
 )
+FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev)
+if [ "${1:-}" = "--fuzz" ]; then
+  PACKAGES=("${FUZZ_PACKAGES[@]}")
+elif [ $# -gt 0 ]; then
+  echo "usage: bash scripts/install_deps.sh [--fuzz]" >&2
+  exit 2
+fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

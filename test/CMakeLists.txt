@@ -36,7 +36,13 @@ skygraph_add_test(rtklib_parity_test SOURCES apps/rtklib_parity_test.cc LIBS sky
 skygraph_add_test(log_reader_test SOURCES apps/log_reader_test.cc LIBS skygraph_apps)
 skygraph_add_test(solve_pipeline_test SOURCES apps/solve_pipeline_test.cc LIBS skygraph_apps)
 skygraph_add_test(nlos_score_test SOURCES apps/nlos_score_test.cc LIBS skygraph_apps)
+# Two runs of skygraph_solve / skygraph_simulate give byte-identical outputs (docs/robustness.md).
+skygraph_add_test(determinism_test SOURCES apps/determinism_test.cc LIBS)
+add_dependencies(determinism_test skygraph_solve skygraph_simulate)
 
 add_subdirectory(factors)
 add_subdirectory(perception)
 add_subdirectory(sim)
+if(NOT SKYGRAPH_FUZZ)
+  add_subdirectory(fuzz)  # fuzz_regression_test
+endif()
