@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The test suite built with AddressSanitizer + UndefinedBehaviorSanitizer
+# (LeakSanitizer included) in its own build directory, and run.
+# Usage: bash scripts/sanitize.sh [--all] [--fuzz]
+#   default  every test but the slow ones of SLOW_TESTS below
+#   --all    every test
+#   --fuzz   clang-14 and SKYGRAPH_FUZZ=ON in the same build: the suite and
+#            the libFuzzer targets fuzz_<name> from one sanitized build (what
+#            .ci/run does, to build the code once instead of twice), and the
+#            committed fuzz inputs replayed by ctest (fuzz_replay_<name>)
+# Environment: SANITIZE_BUILD (default build-asan), CC/CXX (default the
+# system gcc; clang works too). Uses ccache when present.
+# A sanitizer report aborts the test (-fno-sanitize-recover=all), so ctest
+# fails it; docs/robustness.md lists what was trimmed and why.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${SANITIZE_BUILD:-build-asan}
+# Tests taking minutes under the sanitizers (a 1,760-epoch real drive
+# through the graph solvers, whole simulated experiments, RTKLIB runs on full
+# days); their code paths are run by the fast tests on shorter inputs.
+SLOW_TESTS='GraphHkDrive|Experiment\.|RtklibParity|OpenSky|SimPerception|Determinism'
+exclude=(-E "$SLOW_TESTS")
+options=()
+for arg in "$@"; do
+  case "$arg" in
+    --all) exclude=() ;;
+    --fuzz) options=(-DSKYGRAPH_FUZZ=ON -DSKYGRAPH_BUILD_TESTS=ON)
+            export CC=clang-14 CXX=clang++-14 ;;
+    *) echo "usage: bash scripts/sanitize.sh [--all] [--fuzz]" >&2; exit 2 ;;
+  esac
+done
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKYGRAPH_SANITIZE=ON -DSKYGRAPH_BUILD_BENCH=OFF \
+  "${options[@]}" "${launcher[@]}"
+cmake --build "$build" -j"$(nproc)"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" "${exclude[@]}"
