@@ -47,9 +47,15 @@ skygraph_add_test(flags_test SOURCES apps/flags_test.cc LIBS skygraph_sim_flags)
 # The programs as a user runs them (exit status, --help, config/ files).
 skygraph_add_test(programs_test SOURCES apps/programs_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(programs_test skygraph_solve skygraph_detect skygraph_experiment skygraph_simulate)
+# Two runs of skygraph_solve / skygraph_simulate give byte-identical outputs (docs/robustness.md).
+skygraph_add_test(determinism_test SOURCES apps/determinism_test.cc LIBS)
+add_dependencies(determinism_test skygraph_solve skygraph_simulate)
 
 add_subdirectory(factors)
 add_subdirectory(perception)
 add_subdirectory(sim)
 add_subdirectory(import)
 add_subdirectory(report)
+if(NOT SKYGRAPH_FUZZ)
+  add_subdirectory(fuzz)  # fuzz_regression_test
+endif()
