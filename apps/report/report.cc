@@ -831,11 +831,14 @@ Result<std::string> RenderReport(const std::string& run_dir, const ReportOptions
   if (!sky.ok()) return sky.status();
   const std::vector<const SkyEpoch*> sky_epochs = ChooseSkyEpochs(sky.value(), options);
 
-  const CalendarTime start = GpsTime(static_cast<int>(t0 / kSecondsPerWeek),
-                                     t0 - std::floor(t0 / kSecondsPerWeek) * kSecondsPerWeek).ToUtc();
+  // The nearest whole second: a receiver epoch is often a few ms before it (45873.997 s).
+  const double t0_whole_s = std::round(t0);
+  const CalendarTime start = GpsTime(static_cast<int>(t0_whole_s / kSecondsPerWeek),
+                                     t0_whole_s - std::floor(t0_whole_s / kSecondsPerWeek) * kSecondsPerWeek)
+                                 .ToUtc();
   char when[96];
   std::snprintf(when, sizeof(when), "%04d-%02d-%02d %02d:%02d:%02.0f UTC", start.year, start.month, start.day,
-                start.hour, start.minute, std::floor(start.second));
+                start.hour, start.minute, std::round(start.second));
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Skygraph report: " +
                   Esc(run.dir) + "</title>\n<style>" + kCss + "</style>\n</head>\n<body>\n";
   h += "<h1>Skygraph report</h1>\n<p>" + Esc(run.program) + " run <code>" + Esc(run.dir) + "</code>: " +
