@@ -76,6 +76,8 @@ std::vector<double> NiceTicks(double lo, double hi, int count) {
     if (step >= raw) break;
   }
   for (double t = std::ceil(lo / step - 1e-9) * step; t <= hi + step * 1e-9; t += step) ticks.push_back(t);
+  // A short axis (a low panel) can hold one tick of that step: a finer step then.
+  if (ticks.size() < 2 && count < 64) return NiceTicks(lo, hi, count * 2);
   return ticks;
 }
 
