@@ -7,6 +7,7 @@
 
 #include "apps/flags/import_flags.h"
 #include "apps/flags/program.h"
+#include "apps/flags/progress_flags.h"
 #include "apps/import/importer.h"
 #include "core/file_util.h"
 
@@ -19,7 +20,7 @@ const flags::Program& ImportProgram() {
       "skygraph_import --bag=FILE[,FILE] --out=LOGDIR --obs=OBS --nav=NAV[,NAV] [--lidar_topic=/velodyne_points]\n"
       "                [--truth_topic=T] [--pose_topic=T] [--antenna_in_lidar_m=x,y,z]\n"
       "skygraph_import --ubx=FILE.ubx --nav=NAV --out=LOGDIR",
-      {&flags::ImportFlags()}};
+      {&flags::ImportFlags(), &flags::ProgressFlags()}};
   return program;
 }
 
@@ -28,6 +29,9 @@ Result<import::ImportOptions> OptionsFromFlags() {
   using R = Result<import::ImportOptions>;
   auto o = flags::OptionsFromFlags(flags::ImportFlags());
   if (!o.ok()) return o.status();
+  auto progress = flags::ProgressOptionsFromFlags();
+  if (!progress.ok()) return progress.status();
+  o->progress = progress.value();
   // Inputs that do not exist and an output that is in use are usage errors too.
   std::vector<std::string> inputs = o->bags;
   inputs.insert(inputs.end(), o->nav.begin(), o->nav.end());
