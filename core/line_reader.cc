@@ -1,6 +1,7 @@
 #include "core/line_reader.h"
 
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 
 #include <zlib.h>
@@ -54,26 +55,39 @@ bool LineReader::Next(std::string* line) {
   gzFile f = static_cast<gzFile>(file_);
   line->clear();
   bool got_any = false;
+  bool cut = false;
   while (true) {
-    char* s = gzgets(f, buffer_.get(), kBufferSize);
-    if (s == nullptr) {
-      int errnum = 0;
-      const char* msg = gzerror(f, &errnum);
-      if (errnum != Z_OK && errnum != Z_BUF_ERROR) {
-        error_ = Where(std::string("read error: ") + msg);
-      } else if (errnum == Z_BUF_ERROR) {
-        error_ = Where("compressed file is truncated");
+    if (begin_ == end_) {
+      const int n = eof_ ? 0 : gzread(f, buffer_.get(), kBufferSize);
+      if (n <= 0) {
+        eof_ = true;
+        int errnum = 0;
+        const char* msg = gzerror(f, &errnum);
+        if (n < 0 || (errnum != Z_OK && errnum != Z_BUF_ERROR)) {
+          error_ = Where(std::string("read error: ") + msg);
+        } else if (errnum == Z_BUF_ERROR) {
+          error_ = Where("compressed file is truncated");
+        }
+        break;
       }
-      break;
+      begin_ = 0;
+      end_ = n;
     }
     got_any = true;
-    const size_t len = std::strlen(s);
-    line->append(s, len);
-    if (len > 0 && s[len - 1] == '\n') break;
+    // Bytes are taken as they are (a NUL is a character like any other).
+    const char* start = buffer_.get() + begin_;
+    const char* nl = static_cast<const char*>(std::memchr(start, '\n', end_ - begin_));
+    const size_t len = nl != nullptr ? static_cast<size_t>(nl - start) : static_cast<size_t>(end_ - begin_);
+    const size_t keep = std::min(len, kMaxLineBytes - std::min(kMaxLineBytes, line->size()));
+    line->append(start, keep);
+    cut = cut || keep < len;
+    begin_ += static_cast<int>(len) + (nl != nullptr ? 1 : 0);
+    if (nl != nullptr) break;
   }
   if (!got_any) return false;
-  while (!line->empty() && (line->back() == '\n' || line->back() == '\r')) line->pop_back();
+  while (!line->empty() && line->back() == '\r') line->pop_back();
   ++line_number_;
+  if (cut && long_lines_++ == 0) first_long_line_ = line_number_;
   last_ = *line;
   return true;
 }
