@@ -13,6 +13,8 @@
 
 #include <lzf.h>
 
+#include "core/fixed_width.h"
+
 namespace skygraph::perception {
 namespace {
 
@@ -44,6 +46,32 @@ struct PcdHeader {
   }
 };
 
+// A text line of a PCD file is at most this long (a header line, or an
+// ascii point of kMaxFields x kMaxFieldCount values would be far longer than
+// any real one): a file of zeros or of random bytes is refused without being
+// read into memory.
+constexpr size_t kMaxPcdLineBytes = size_t{1} << 20;
+
+// std::getline keeping at most kMaxPcdLineBytes: false at the end of the
+// stream; *too_long when the line is longer (the rest is left unread).
+bool GetLine(std::istream& in, std::string* line, bool* too_long) {
+  line->clear();
+  *too_long = false;
+  std::streambuf* buf = in.rdbuf();
+  bool any = false;
+  for (int c = buf->sbumpc(); c != std::char_traits<char>::eof(); c = buf->sbumpc()) {
+    any = true;
+    if (c == '\n') return true;
+    if (line->size() >= kMaxPcdLineBytes) {
+      *too_long = true;
+      return true;
+    }
+    line->push_back(static_cast<char>(c));
+  }
+  if (!any) in.setstate(std::ios::eofbit | std::ios::failbit);
+  return any;
+}
+
 std::string Where(const std::string& path, int line, const std::string& what) {
   return path + ":" + std::to_string(line) + ": " + what;
 }
@@ -62,8 +90,13 @@ Result<PcdHeader> ReadPcdHeader(const std::string& path) {
   std::string line;
   int line_no = 0;
   std::vector<std::string> sizes, types, counts;
-  while (std::getline(in, line)) {
+  bool too_long = false;
+  while (GetLine(in, &line, &too_long)) {
     ++line_no;
+    if (too_long) {
+      return Result<PcdHeader>::Error(Where(path, line_no, "header line longer than " +
+                                                               std::to_string(kMaxPcdLineBytes) + " bytes: not a PCD file"));
+    }
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     std::istringstream ss(line);
@@ -100,7 +133,7 @@ Result<PcdHeader> ReadPcdHeader(const std::string& path) {
       }
       break;
     } else {
-      return Result<PcdHeader>::Error(Where(path, line_no, "unknown PCD header entry '" + key + "'"));
+      return Result<PcdHeader>::Error(Where(path, line_no, "unknown PCD header entry " + QuoteField(key, 40)));
     }
   }
   if (h.data.empty()) return Result<PcdHeader>::Error(path + ":" + std::to_string(line_no) + ": no DATA line: not a PCD file or truncated header");
@@ -232,8 +265,12 @@ Status ReadAsciiBody(const std::string& path, const PcdHeader& h, Scan* scan) {
   int line_no = h.data_line;
   long read = 0;
   std::vector<double> v(columns);
-  while (read < h.points && std::getline(in, line)) {
+  bool too_long = false;
+  while (read < h.points && GetLine(in, &line, &too_long)) {
     ++line_no;
+    if (too_long) {
+      return Status::Error(Where(path, line_no, "line longer than " + std::to_string(kMaxPcdLineBytes) + " bytes"));
+    }
     const char* s = line.c_str();
     int c = 0;
     for (; c < columns; ++c) {
