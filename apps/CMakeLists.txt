@@ -6,6 +6,7 @@ set_target_properties(nlohmann_json::nlohmann_json PROPERTIES IMPORTED_GLOBAL TR
 add_library(skygraph_apps
   epoch_csv_output.cc
   graph_solve_modes.cc
+  input_faults.cc
   lidar_marks.cc
   lidar_nlos.cc
   listed_marks.cc

@@ -39,13 +39,39 @@ Result<std::unique_ptr<LidarMarks>> LidarMarks::Open(const SolveConfig& config, 
   return marks;
 }
 
-Status LidarMarks::Mark(MeasurementSet* set) {
+Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
   if (!IsPosition(position_)) {
     MeasurementSet copy = *set;
     const EpochSolution first = geometry_solver_.Solve(*nav_, measurement_, Eigen::Vector3d::Zero(), &copy);
     if (first.usable) position_ = first.pos_ecef_m;
   }
   if (!IsPosition(position_)) return Status::Ok();
+  const int scan = marker_->MatchScan(set->time);
+  if (scan >= 0) {
+    const LidarScanEntry& entry = marker_->scans()[scan];
+    const std::string row = marker_->index_path() + ":" + std::to_string(entry.line) + ": ";
+    if (unreadable_.count(scan)) return Status::Ok();
+    const int detected_before = marker_->scans_detected();
+    auto det = marker_->Detections(static_cast<size_t>(scan));
+    if (!det.ok()) {
+      unreadable_.insert(scan);
+      ++faults->lidar_scans_unreadable;
+      faults->Message(row + det.message() + ": the epochs of this scan are not marked");
+      return Status::Ok();
+    }
+    if (marker_->scans_detected() > detected_before && marker_->last_points_dropped() > 0) {
+      faults->lidar_points_dropped += static_cast<int>(marker_->last_points_dropped());
+      faults->Message(row + entry.path + ": " + std::to_string(marker_->last_points_dropped()) +
+                      " points with a NaN or infinite coordinate dropped");
+    }
+    served_.insert(scan);
+    auto att = marker_->AttitudeAt(entry.time);
+    if (!att.ok()) {
+      ++faults->lidar_epochs_without_attitude;
+      faults->Message(row + att.message() + ": epoch not marked");
+      return Status::Ok();
+    }
+  }
   UpdateGeometry(position_, *nav_, measurement_, set);
   marks_.clear();
   auto served = marker_->Mark(set, &marks_);
@@ -62,6 +88,11 @@ Status LidarMarks::Mark(MeasurementSet* set) {
 
 void LidarMarks::SeeFrom(const Eigen::Vector3d& fix_ecef_m) {
   if (fix_ecef_m.norm() > 6.0e6) position_ = fix_ecef_m;
+}
+
+void LidarMarks::CountUnused(InputFaults* faults) const {
+  faults->lidar_scans_unused =
+      static_cast<int>(marker_->scans().size() - served_.size() - unreadable_.size());
 }
 
 Status LidarMarks::Close() { return csv_ ? csv_->Close() : Status::Ok(); }

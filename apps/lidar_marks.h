@@ -6,10 +6,12 @@
 #pragma once
 
 #include <memory>
+#include <set>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "apps/input_faults.h"
 #include "apps/lidar_nlos.h"
 #include "apps/log_reader.h"
 #include "apps/solve_config.h"
@@ -27,8 +29,14 @@ class LidarMarks {
                                                   const NavData& nav, const Eigen::Vector3d& start_ecef_m);
   // Marks the satellites of *set (its geometry is set from the antenna
   // position first). An epoch without a position yet (no fix so far and no
-  // header position) gets its own snapshot solve, or no marks.
-  Status Mark(MeasurementSet* set);
+  // header position) gets its own snapshot solve, or no marks. A scan that
+  // cannot be read (missing, empty, malformed) or an epoch without attitude
+  // (a gap in pose.csv, no static heading) leaves the epoch unmarked, counted
+  // in *faults with a message naming the index row; so are the points a
+  // scan's reader dropped.
+  Status Mark(MeasurementSet* set, InputFaults* faults);
+  // Counts the scans of the index that served no epoch (at the end of the run).
+  void CountUnused(InputFaults* faults) const;
   // The sky of the next epoch is seen from this fix (kept when it is not one).
   void SeeFrom(const Eigen::Vector3d& fix_ecef_m);
   Status Close();  // nlos.csv
@@ -48,6 +56,8 @@ class LidarMarks {
   SnapshotSolver geometry_solver_;   // default options: a first fix when there is none
   Eigen::Vector3d position_;         // where the skyplot is seen from
   std::vector<LosMark> marks_;       // reused
+  std::set<int> unreadable_;         // scans whose reader failed (not retried)
+  std::set<int> served_;             // scans that served an epoch
   int applied_ = 0;
   int epochs_served_ = 0;
 };

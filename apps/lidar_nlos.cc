@@ -71,6 +71,7 @@ Result<std::vector<LidarScanEntry>> ReadLidarIndex(const std::string& path) {
           "expected a whole GPS week 0-" + std::to_string(kMaxGpsWeek) + " and seconds of week 0-604800"));
     }
     e.path = f[2][0] == '/' ? f[2] : dir + "/" + f[2];
+    e.line = in.line_number();
     if (!out.empty() && e.time < out.back().time) {
       return Result<std::vector<LidarScanEntry>>::Error(in.Where("rows are not in time order"));
     }
@@ -164,6 +165,7 @@ Result<std::unique_ptr<LidarNlosMarker>> LidarNlosMarker::Open(const LogPaths& l
   auto scans = ReadLidarIndex(log.lidar_index);
   if (!scans.ok()) return scans.status();
   m->scans_ = std::move(scans.value());
+  m->index_path_ = log.lidar_index;
   RigFlags rig;
   if (!log.rig_flags.empty()) {
     auto r = ReadRigFlags(log.rig_flags);
@@ -245,6 +247,7 @@ Result<const perception::DetectionResult*> LidarNlosMarker::Detections(size_t sc
   if (it == cache_.end()) {
     auto scan = perception::ReadScan(scans_[scan_index].path);
     if (!scan.ok()) return scan.status();
+    last_points_dropped_ = scan.value().nonfinite_dropped;
     it = cache_.emplace(scan_index, detector_.Detect(scan.value().points)).first;
   }
   return &it->second;

@@ -39,6 +39,7 @@ struct LidarNlosOptions {
 struct LidarScanEntry {
   GpsTime time;
   std::string path;  // resolved
+  int line = 0;      // of index.csv (for messages)
 };
 Result<std::vector<LidarScanEntry>> ReadLidarIndex(const std::string& path);
 
@@ -93,6 +94,8 @@ class LidarNlosMarker {
   const LidarNlosOptions& options() const { return options_; }
   const Eigen::Vector3d& antenna_in_lidar_m() const { return antenna_in_lidar_m_; }
   int scans_detected() const { return static_cast<int>(cache_.size()); }
+  const std::string& index_path() const { return index_path_; }
+  size_t last_points_dropped() const { return last_points_dropped_; }  // by the reader of the last scan read
 
  private:
   explicit LidarNlosMarker(const LidarNlosOptions& options);
@@ -100,6 +103,8 @@ class LidarNlosMarker {
   perception::BusDetector detector_;
   perception::LosClassifier classifier_;
   std::vector<LidarScanEntry> scans_;
+  std::string index_path_;
+  size_t last_points_dropped_ = 0;
   std::vector<PoseRow> poses_;
   Eigen::Vector3d antenna_in_lidar_m_ = Eigen::Vector3d::Zero();
   std::optional<double> static_heading_rad_;

@@ -41,6 +41,21 @@ nlohmann::ordered_json SummaryJson(const RunSummary& s) {
                 {"nav_records_skipped", s.nav_stats.records_skipped},
                 {"nlos_marks_applied", s.nlos_marks_applied},
                 {"nlos_marks_unmatched", s.nlos_marks_unmatched}};
+  const InputFaults& f = s.faults;
+  j["faults"] = {{"epochs_out_of_order", f.epochs_out_of_order},
+                 {"receiver_clock_jumps", f.receiver_clock_jumps},
+                 {"satellites_no_ephemeris", f.satellites_no_ephemeris},
+                 {"satellites_unhealthy", f.satellites_unhealthy},
+                 {"satellites_ephemeris_too_old", f.satellites_ephemeris_too_old},
+                 {"satellites_bad_value", f.satellites_bad_value},
+                 {"satellites_without_cn0", f.satellites_without_cn0},
+                 {"epochs_below_4_satellites", f.epochs_below_4_satellites},
+                 {"obs_long_lines", s.obs_stats.long_lines},
+                 {"lidar_scans_unreadable", f.lidar_scans_unreadable},
+                 {"lidar_epochs_without_attitude", f.lidar_epochs_without_attitude},
+                 {"lidar_scans_unused", f.lidar_scans_unused},
+                 {"lidar_points_dropped", f.lidar_points_dropped},
+                 {"epochs_without_truth", f.epochs_without_truth}};
   if (s.has_nlos_score) {
     j["nlos"] = {{"precision", s.nlos.precision()}, {"recall", s.nlos.recall()},
                  {"marked", s.nlos.marked},         {"blocked", s.nlos.blocked},

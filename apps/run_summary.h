@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/input_faults.h"
 #include "apps/nlos_score.h"
 #include "core/rinex_nav.h"
 #include "core/rinex_obs.h"
@@ -44,12 +45,13 @@ struct RunSummary {
   int lidar_scans_detected = 0;   // scans run through the detector
   bool has_nlos_score = false;    // the log has blocked.csv
   NlosScore nlos;                 // marks vs blocked.csv (summary.json "nlos")
+  InputFaults faults;             // summary.json "faults"
   bool has_truth = false;
   double read_time_s = 0.0;
   double total_time_s = 0.0;
 };
 
-// summary.json's object: "modes", "input", "nlos" (with blocked.csv), "time_s".
+// summary.json's object: "modes", "input", "faults", "nlos" (with blocked.csv), "time_s".
 nlohmann::ordered_json SummaryJson(const RunSummary& summary);
 // Writes SummaryJson, with "settings" (the effective flags,
 // flags::SettingsJson) when settings is not null.

@@ -258,6 +258,7 @@ int Main() {
     auto s = RunSolve(c);
     if (!s.ok()) return s.status();
     for (const std::string& m : s->obs_stats.messages) std::cerr << "warning: " << m << "\n";
+    for (const std::string& m : s->faults.messages) std::cerr << "warning: " << m << "\n";
     MarkScore score;  // the oracle's marks are blocked.csv itself: not scored
     score.available = source != "oracle" && !source.empty() && s->has_nlos_score;
     score.score = s->nlos;

@@ -144,6 +144,14 @@ int Main() {
   if (!summary.ok()) return Fail(flags::kExitBadData, summary.message());
   for (const std::string& m : summary->obs_stats.messages) std::cerr << "warning: " << m << "\n";
   for (const std::string& m : summary->nav_stats.messages) std::cerr << "warning: " << m << "\n";
+  for (const std::string& m : summary->faults.messages) std::cerr << "warning: " << m << "\n";
+  if (config.truth && !summary->modes.empty() && summary->modes.front().epochs > 0 &&
+      summary->faults.epochs_without_truth == summary->modes.front().epochs) {
+    const std::string truth_path = io.truth.empty() ? log.truth : io.truth;
+    std::cerr << "warning: " << (truth_path.empty() ? std::string("the reference position") : truth_path)
+              << ": covers none of the " << summary->modes.front().epochs << " epochs of " << config.obs_path
+              << " (no errors computed)\n";
+  }
   if (!config.out_dir.empty()) {
     st = WriteSummaryJson(config.out_dir + "/summary.json", summary.value(),
                           flags::SettingsJson(SolveProgram().groups));

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "apps/input_faults.h"
 #include "apps/nlos_score.h"
 #include "apps/solve_run.h"
 
@@ -22,24 +23,28 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
   summary.read_time_s = SecondsSince(start);
 
   ObsEpoch epoch;
+  InputChecks checks(config.obs_path);  // faults beyond the readers' counts (summary.json "faults")
   while (run.obs->Next(&epoch) && !(config.max_epochs > 0 && summary.epochs >= config.max_epochs)) {
     ++summary.epochs;
+    if (!checks.InOrder(epoch)) continue;  // duplicated or backwards: counted
     // Transmission time, satellite position and clock, group delay of every tracked satellite.
     MeasurementSet set = BuildMeasurementSet(epoch, run.nav, config.measurement);
-    run.listed.Apply(&set);  // --exclude_sats, --nlos_file
+    checks.Count(set);
     if (run.lidar) {
       // The nearest scan's buses (Algorithm 1, eq. (1)-(3), extended as in
       // Fig. 2) in the skyplot: Algorithm 2 or the ray test per satellite.
-      const Status st = run.lidar->Mark(&set);
+      const Status st = run.lidar->Mark(&set, &checks.faults());
       if (!st.ok()) return st;
       for (const auto& mode : run.modes) run.lidar->SeeFrom(mode->mode().position());
     }
+    run.listed.Apply(&set);  // --exclude_sats, --nlos_file: after the LiDAR's, so that the user's marks win
     if (run.blocked) ScoreEpoch(set, run.blocked->At(set.time, config.nlos_time_tolerance_s), &summary.nlos);
     for (const auto& mode : run.modes) mode->AddEpoch(&set);  // eq. (7)-(8) snapshot, or the factor graph
   }
 
-  const Status st = run.Finish(&summary);  // the modes' last estimates, outputs closed
+  const Status st = run.Finish(&summary, &checks.faults());  // the modes' last estimates, outputs closed
   if (!st.ok()) return st;
+  summary.faults = checks.faults();
   summary.total_time_s = SecondsSince(start);
   return summary;
 }

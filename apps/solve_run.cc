@@ -38,9 +38,10 @@ Result<std::unique_ptr<SolveRun>> OpenSolveRun(const SolveConfig& config, RinexN
   return run;
 }
 
-Status SolveRun::Finish(RunSummary* summary) {
+Status SolveRun::Finish(RunSummary* summary, InputFaults* faults) {
   summary->obs_stats = obs->stats();
   if (lidar) {
+    lidar->CountUnused(faults);
     const Status st = lidar->Close();
     if (!st.ok()) return st;
     summary->lidar_epochs = lidar->epochs_served();
@@ -50,6 +51,9 @@ Status SolveRun::Finish(RunSummary* summary) {
     auto m = mode->Finish();  // the smoothed window's and the batch's last estimates
     if (!m.ok()) return m.status();
     summary->modes.push_back(m.value());
+  }
+  if (summary->has_truth && !summary->modes.empty()) {
+    faults->epochs_without_truth = summary->modes.front().epochs - summary->modes.front().truth_epochs;
   }
   summary->nlos_marks_applied = listed.applied() + (lidar ? lidar->applied() : 0);
   summary->nlos_marks_unmatched = listed.unmatched();

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "apps/input_faults.h"
 #include "apps/lidar_marks.h"
 #include "apps/listed_marks.h"
 #include "apps/log_reader.h"
@@ -27,8 +28,9 @@ struct SolveRun {
   std::unique_ptr<LidarMarks> lidar;  // nullptr without LiDAR marks
   std::vector<std::unique_ptr<ModeRun>> modes;
 
-  // The modes' last estimates, every output closed, the run's counts in *summary.
-  Status Finish(RunSummary* summary);
+  // The modes' last estimates, every output closed, the run's counts in
+  // *summary and *faults (the LiDAR scans', the truth's).
+  Status Finish(RunSummary* summary, InputFaults* faults);
 };
 
 // Opens everything in the order nav, observations, log, marks, modes;

@@ -970,7 +970,14 @@ Result<std::unique_ptr<RinexObsReader>> RinexObsReader::Open(const std::string& 
 bool RinexObsReader::Next(ObsEpoch* epoch) {
   Impl& impl = *impl_;
   while (true) {
-    if (!impl.reader->Next(&impl.line)) {
+    const bool got = impl.reader->Next(&impl.line);
+    if (stats_.long_lines == 0 && impl.reader->long_lines() > 0) {
+      Impl::AddMessage(&stats_, path() + ":" + std::to_string(impl.reader->first_long_line()) +
+                                    ": line longer than " + std::to_string(LineReader::kMaxLineBytes) +
+                                    " bytes: only its beginning is read");
+    }
+    stats_.long_lines = impl.reader->long_lines();
+    if (!got) {
       if (!impl.reader->error().empty() && !impl.reported_read_error) {
         impl.reported_read_error = true;
         Impl::AddMessage(&stats_, impl.reader->error());

@@ -47,6 +47,7 @@ struct RinexObsStats {
   int satellites_read = 0;
   int satellites_without_code = 0;  // satellite lines with none of the priority codes
   int unknown_system_lines = 0;
+  int long_lines = 0;           // lines longer than LineReader::kMaxLineBytes, cut (then read as any line)
   std::vector<std::string> messages;  // first kMaxMessages problems, "file:line: ..."
   static constexpr size_t kMaxMessages = 50;
 };
