@@ -17,8 +17,9 @@ cd "$(dirname "$0")/.."
 build=${SANITIZE_BUILD:-build-asan}
 # Tests taking minutes under the sanitizers (a 1,760-epoch real drive
 # through the graph solvers, whole simulated experiments, RTKLIB runs on full
-# days); their code paths are run by the fast tests on shorter inputs.
-SLOW_TESTS='GraphHkDrive|Experiment\.|RtklibParity|OpenSky|SimulatedScans\.BusesInTraffic|Determinism\.(Solve|Simulate)'
+# days, a 2 GiB file read through); their code paths are run by the fast
+# tests on shorter inputs.
+SLOW_TESTS='GraphHkDrive|Experiment\.|RtklibParity|OpenSky|SimulatedScans\.BusesInTraffic|Determinism\.(Solve|Simulate)|Faults\.TwoGigabyteFileOfZeros'
 exclude=(-E "$SLOW_TESTS")
 options=()
 for arg in "$@"; do

@@ -25,6 +25,7 @@ endfunction()
 skygraph_add_test(gps_time_test SOURCES core/gps_time_test.cc LIBS skygraph_core)
 skygraph_add_test(fixed_width_test SOURCES core/fixed_width_test.cc LIBS skygraph_core)
 skygraph_add_test(file_util_test SOURCES core/file_util_test.cc LIBS skygraph_core)
+skygraph_add_test(line_reader_test SOURCES core/line_reader_test.cc LIBS skygraph_core)
 skygraph_add_test(geodesy_test SOURCES core/geodesy_test.cc LIBS skygraph_core)
 skygraph_add_test(rinex_obs_test SOURCES core/rinex_obs_test.cc LIBS skygraph_core)
 skygraph_add_test(rinex_nav_test SOURCES core/rinex_nav_test.cc LIBS skygraph_core)
@@ -48,6 +49,9 @@ add_dependencies(programs_test skygraph_solve skygraph_detect skygraph_experimen
 # Two runs of skygraph_solve / skygraph_simulate give byte-identical outputs (docs/robustness.md).
 skygraph_add_test(determinism_test SOURCES apps/determinism_test.cc LIBS)
 add_dependencies(determinism_test skygraph_solve skygraph_simulate)
+# The catalogue of faults: skygraph_solve on broken simulated logs (docs/robustness.md).
+skygraph_add_test(faults_test SOURCES apps/faults_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(faults_test skygraph_solve skygraph_simulate)
 
 add_subdirectory(factors)
 add_subdirectory(perception)
