@@ -46,6 +46,9 @@ Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
     if (first.usable) position_ = first.pos_ecef_m;
   }
   if (!IsPosition(position_)) return Status::Ok();
+  UpdateGeometry(position_, *nav_, measurement_, set);
+  // The scan and its attitude first: a scan that cannot be read, or no
+  // attitude, leaves the epoch unmarked (counted, the index row named).
   const int scan = marker_->MatchScan(set->time);
   if (scan >= 0) {
     const LidarScanEntry& entry = marker_->scans()[scan];
@@ -72,7 +75,6 @@ Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
       return Status::Ok();
     }
   }
-  UpdateGeometry(position_, *nav_, measurement_, set);
   marks_.clear();
   auto served = marker_->Mark(set, &marks_);
   if (!served.ok()) return served.status();
