@@ -237,6 +237,28 @@ TEST(ScanIo, AsciiErrorsNameTheLine) {
   EXPECT_NE(scan.message().find(path + ":3: unknown PCD header entry 'BOGUS'"), std::string::npos) << scan.message();
 }
 
+// Lines are bounded (a file of zeros or random bytes is not read into
+// memory): a header line or an ascii point line over 1 MiB is an error with
+// its line; a long unknown key is quoted short.
+TEST(ScanIo, OverlongLinesAreRefused) {
+  const std::string path = TempPath("long.pcd");
+  WriteText(path, std::string(3 << 20, '\0'));
+  auto scan = ReadScan(path);
+  ASSERT_FALSE(scan.ok());
+  EXPECT_NE(scan.message().find(path + ":1: header line longer than 1048576 bytes"), std::string::npos) << scan.message();
+  EXPECT_LT(scan.message().size(), 200u);
+  WriteText(path, std::string(kHeader) + "1 2 3 4\n" + std::string(2 << 20, '1') + "\n1 2 3 4\n");
+  scan = ReadScan(path);
+  ASSERT_FALSE(scan.ok());
+  EXPECT_NE(scan.message().find(path + ":13: line longer than 1048576 bytes"), std::string::npos) << scan.message();
+  WriteText(path, "VERSION 0.7\n" + std::string(5000, 'K') + " 1\n");
+  scan = ReadScan(path);
+  ASSERT_FALSE(scan.ok());
+  EXPECT_NE(scan.message().find(path + ":2: unknown PCD header entry '" + std::string(40, 'K') + "...'"),
+            std::string::npos)
+      << scan.message().substr(0, 300);
+}
+
 TEST(ScanIo, NanAndEmptyFiles) {
   const std::string path = TempPath("n.pcd");
   WriteText(path, std::string(kHeader) + "nan 2 3 4\n1 2 3 4\ninf 0 0 0\n");
