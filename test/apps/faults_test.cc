@@ -1,5 +1,5 @@
 // The catalogue of faults (issue 13, docs/robustness.md "A catalogue of
-// faults"): one test per fault. Each builds a small log (skygraph_simulate's
+// faults"): one test per fault. Each simulates a small log (skygraph_simulate's
 // 8 s bus-stop log: RINEX 3.04 observations and navigation, PCD scans,
 // lidar/index.csv, pose.csv, rig.flags, truth.csv, blocked.csv), breaks one
 // thing in it, runs the skygraph_solve program on it (a child process, so
@@ -103,26 +103,21 @@ void ExpectNoNan(const std::string& out_dir) {
 
 class Faults : public ::testing::Test {
  protected:
-  static std::string BaseLog() { return ::testing::TempDir() + "/faults_base_log"; }
-
-  static void SetUpTestSuite() {
-    fs::remove_all(BaseLog());
-    const Child sim = RunChild({kBin + "skygraph_simulate",
-                                "--scenario=" + std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/busstop_static.flags",
-                                "--set=duration_s=" + std::to_string(kEpochs) + "|lidar_azimuth_step_deg=1",
-                                "--out=" + BaseLog()},
-                               ::testing::TempDir() + "/faults_simulate.stderr");
-    ASSERT_EQ(sim.status, 0) << sim.stderr_text;
-  }
-
-  // A copy of the base log named after the test.
+  // The base log, simulated for each test into a folder named after it
+  // (ctest runs the tests as separate processes, two at a time).
   void SetUp() override {
-    name_ = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    name_ = std::string(info->test_suite_name()) + "." + info->name();
     log_ = ::testing::TempDir() + "/faults_" + name_;
     out_ = log_ + ".out";
     fs::remove_all(log_);
     fs::remove_all(out_);
-    fs::copy(BaseLog(), log_, fs::copy_options::recursive);
+    const Child sim = RunChild({kBin + "skygraph_simulate",
+                                "--scenario=" + std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/busstop_static.flags",
+                                "--set=duration_s=" + std::to_string(kEpochs) + "|lidar_azimuth_step_deg=1",
+                                "--out=" + log_},
+                               log_ + ".simulate.stderr");
+    ASSERT_EQ(sim.status, 0) << sim.stderr_text;
     obs_ = log_ + "/gnss/obs.rnx";
     lines_ = ReadLines(obs_);
     for (size_t i = 0; i < lines_.size(); ++i) {

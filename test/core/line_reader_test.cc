@@ -18,7 +18,7 @@ std::string Write(const std::string& name, const std::string& bytes) {
 }
 
 TEST(LineReader, KeepsNulBytesAndLineNumbers) {
-  const std::string path = Write("nul.txt", std::string("a\0b\r\nc\n\0\0\nlast", 15));
+  const std::string path = Write("nul.txt", std::string("a\0b\r\nc\n\0\0\nlast", 14));
   auto reader = LineReader::Open(path);
   ASSERT_TRUE(reader.ok()) << reader.message();
   std::string line;
