@@ -75,14 +75,8 @@ SatParse ParseSatellite(std::string_view s, char blank_system, std::optional<Sat
   return SatParse::kOk;
 }
 
-std::string Quote(std::string_view s) {
-  constexpr size_t kMaxQuoted = 40;
-  std::string out = "'";
-  out.append(s.substr(0, kMaxQuoted));
-  if (s.size() > kMaxQuoted) out += "...";
-  out += "'";
-  return out;
-}
+// Quoted for a message: at most 40 characters, non-printable bytes as '?'.
+std::string Quote(std::string_view s) { return QuoteField(s, 40); }
 
 // The header label in columns 61-80.
 std::string_view Label(const std::string& line) { return TrimField(Sub(line, 60, 20)); }

@@ -562,6 +562,7 @@ TEST_F(Faults, TwoGigabyteFileOfZeros) {
   EXPECT_NE(run.stderr_text.find(obs_ + ":1: expected the header record 'RINEX VERSION / TYPE'"), std::string::npos)
       << run.stderr_text.substr(0, 2000);
   EXPECT_LT(run.stderr_text.size(), 2000u);
+  EXPECT_EQ(run.stderr_text.find('\0'), std::string::npos);  // the quoted bytes are printable
   EXPECT_LT(run.max_rss_kb, 200 * 1024) << "peak RSS " << run.max_rss_kb << " kB";
   EXPECT_FALSE(fs::exists(out_ + "/summary.json"));  // stopped before the first epoch: nothing to count
   ExpectNoNan(out_);                                  // skygraph_solve.flags
