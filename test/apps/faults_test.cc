@@ -564,6 +564,7 @@ TEST_F(Faults, TwoGigabyteFileOfZeros) {
   EXPECT_LT(run.stderr_text.size(), 2000u);
   EXPECT_EQ(run.stderr_text.find('\0'), std::string::npos);  // the quoted bytes are printable
   EXPECT_LT(run.max_rss_kb, 200 * 1024) << "peak RSS " << run.max_rss_kb << " kB";
+  std::printf("skygraph_solve peak RSS: %ld kB\n", run.max_rss_kb);  // the figure of docs/robustness.md
   EXPECT_FALSE(fs::exists(out_ + "/summary.json"));  // stopped before the first epoch: nothing to count
   ExpectNoNan(out_);                                  // skygraph_solve.flags
   fs::remove(obs_);
@@ -584,6 +585,7 @@ TEST_F(Faults, ScanOfTwoGigabytesOfZeros) {
             std::string::npos)
       << run.stderr_text.substr(0, 2000);
   EXPECT_LT(run.max_rss_kb, 200 * 1024) << "peak RSS " << run.max_rss_kb << " kB";
+  std::printf("skygraph_solve peak RSS: %ld kB\n", run.max_rss_kb);  // the figure of docs/robustness.md
   EXPECT_EQ(j["faults"]["lidar_scans_unreadable"], 1);
   EXPECT_EQ(j["nlos"]["lidar_epochs"], kEpochs - 1);
   ExpectNoNan(out_);
