@@ -8,6 +8,7 @@ add_library(skygraph_apps
   exclusion_sweep.cc
   gpx_output.cc
   graph_solve_modes.cc
+  input_faults.cc
   kml_output.cc
   lidar_marks.cc
   lidar_nlos.cc

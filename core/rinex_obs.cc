@@ -75,14 +75,8 @@ SatParse ParseSatellite(std::string_view s, char blank_system, std::optional<Sat
   return SatParse::kOk;
 }
 
-std::string Quote(std::string_view s) {
-  constexpr size_t kMaxQuoted = 40;
-  std::string out = "'";
-  out.append(s.substr(0, kMaxQuoted));
-  if (s.size() > kMaxQuoted) out += "...";
-  out += "'";
-  return out;
-}
+// Quoted for a message: at most 40 characters, non-printable bytes as '?'.
+std::string Quote(std::string_view s) { return QuoteField(s, 40); }
 
 // The header label in columns 61-80.
 std::string_view Label(const std::string& line) { return TrimField(Sub(line, 60, 20)); }
@@ -970,7 +964,14 @@ Result<std::unique_ptr<RinexObsReader>> RinexObsReader::Open(const std::string& 
 bool RinexObsReader::Next(ObsEpoch* epoch) {
   Impl& impl = *impl_;
   while (true) {
-    if (!impl.reader->Next(&impl.line)) {
+    const bool got = impl.reader->Next(&impl.line);
+    if (stats_.long_lines == 0 && impl.reader->long_lines() > 0) {
+      Impl::AddMessage(&stats_, path() + ":" + std::to_string(impl.reader->first_long_line()) +
+                                    ": line longer than " + std::to_string(LineReader::kMaxLineBytes) +
+                                    " bytes: only its beginning is read");
+    }
+    stats_.long_lines = impl.reader->long_lines();
+    if (!got) {
       if (!impl.reader->error().empty() && !impl.reported_read_error) {
         impl.reported_read_error = true;
         Impl::AddMessage(&stats_, impl.reader->error());
