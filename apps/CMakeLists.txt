@@ -60,3 +60,6 @@ skygraph_target_options(skygraph_sim_flags)
 
 # ROS 1 bags and u-blox UBX into the log layout (issue 14).
 add_subdirectory(import)
+
+# Sweeps over logs x settings by a process pool, GNU parallel or Slurm (issue 12).
+add_subdirectory(sweep)

@@ -1,0 +1,19 @@
+# skygraph_sweep (issue 12): skygraph_solve over logs x a grid of settings, run
+# by our process pool, GNU parallel or a Slurm job array; results merged and
+# ranked (docs/sweep.md). The library holds no gflags (the program's flags
+# are in skygraph_sweep.cc).
+add_library(skygraph_sweep
+  collect.cc
+  engines.cc
+  process.cc
+  runner.cc
+  sweep_plan.cc
+)
+target_include_directories(skygraph_sweep PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(skygraph_sweep PUBLIC skygraph_core nlohmann_json::nlohmann_json)
+skygraph_target_options(skygraph_sweep)
+
+add_executable(skygraph_sweep_bin skygraph_sweep.cc)
+set_target_properties(skygraph_sweep_bin PROPERTIES OUTPUT_NAME skygraph_sweep RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
+target_link_libraries(skygraph_sweep_bin PRIVATE skygraph_sweep skygraph_flags)
+skygraph_target_options(skygraph_sweep_bin)
