@@ -12,6 +12,10 @@ PACKAGES=(
   # sensor_msgs types; the tests write bags with Debian's python3-rosbag.
   librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev
   python3-rosbag python3-genpy python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+  # skygraph_sweep (issue 12): its parallel engine runs GNU parallel; its
+  # Slurm test starts munged, slurmctld and slurmd on localhost (their
+  # packaged services stay off without /etc/slurm/slurm.conf).
+  parallel slurm-wlm munge
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

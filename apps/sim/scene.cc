@@ -225,6 +225,14 @@ bool SceneSnapshot::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
   return false;
 }
 
+unsigned SceneSnapshot::BlockingKinds(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range) const {
+  unsigned kinds = 0;
+  for (const Box& b : boxes) {
+    if ((kinds & KindBit(b.kind)) == 0 && std::isfinite(RayBox(b, o, d, 0.0, max_range))) kinds |= KindBit(b.kind);
+  }
+  return kinds;
+}
+
 int SceneSnapshot::NearestBlocker(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                   const std::vector<ObjectKind>& kinds) const {
   int best = -1;
@@ -516,7 +524,8 @@ std::string Scene::CheckTraffic() const {
   const auto at = [](double t) { return " at t = " + Num(t) + " s"; };
   std::vector<Box> obstacles = pedestrians_;  // what a vehicle must not drive through
   for (const Cylinder& c : poles_) obstacles.push_back(PoleBox(c));
-  const int steps = static_cast<int>(std::floor(options_.duration_s / kTrafficStep_s + 1e-9));
+  // Where nothing moves, every step is the first one.
+  const int steps = Dynamic() ? static_cast<int>(std::floor(options_.duration_s / kTrafficStep_s + 1e-9)) : 0;
   for (int k = 0; k <= steps; ++k) {
     const double t = k * kTrafficStep_s;
     const Box rig = RigFootprint(t);

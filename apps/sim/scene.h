@@ -16,6 +16,7 @@ namespace skygraph::sim {
 
 enum class ObjectKind { kBuilding, kBus, kCar, kVan, kTruck, kEgoCar, kPedestrian, kPole, kGround };
 const char* ObjectKindName(ObjectKind kind);
+constexpr unsigned KindBit(ObjectKind kind) { return 1u << static_cast<unsigned>(kind); }
 
 // A box whose edges are vertical or horizontal, rotated about the vertical by yaw.
 struct Box {
@@ -117,6 +118,9 @@ struct SceneSnapshot {
   // given kind (any kind when kinds is empty). skip_box is not tested.
   bool Blocked(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
                const std::vector<ObjectKind>& kinds = {}, int skip_box = -1) const;
+  // The kinds of the boxes the ray (to infinity, or up to max_range) hits,
+  // as bits (1 << ObjectKind): Blocked for every kind in one pass.
+  unsigned BlockingKinds(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m) const;
   // Index in boxes of the nearest box of the given kinds that the ray (to
   // infinity) enters, -1 when none.
   int NearestBlocker(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const std::vector<ObjectKind>& kinds) const;

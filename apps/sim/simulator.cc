@@ -78,6 +78,9 @@ struct Geometry {
   double clock_drift_sps = 0.0;
 };
 
+// At most five iterations; once the light time repeats itself exactly, the
+// remaining ones would compute the same numbers again and are left out (the
+// contraction is ~1e-5 an iteration: the fixed point is reached in 3-4).
 Geometry LightTime(const KeplerEphemeris& eph, GpsTime t_receive, const Eigen::Vector3d& rx) {
   Geometry g;
   double tau = 0.075;
@@ -90,10 +93,17 @@ Geometry LightTime(const KeplerEphemeris& eph, GpsTime t_receive, const Eigen::V
     g.range_m = (g.sat_rx_frame_m - rx).norm();
     g.clock_s = st.clock_bias_s;
     g.clock_drift_sps = st.clock_drift_sps;
-    tau = g.range_m / kSpeedOfLight_mps;
+    const double next = g.range_m / kSpeedOfLight_mps;
+    if (next == tau) break;
+    tau = next;
   }
   return g;
 }
+
+// A satellite this far below the elevation mask at the reception time is
+// below it whatever its light time (which moves it by well under 0.01 deg):
+// it is passed over without the light-time solution.
+constexpr double kQuickMaskMargin_rad = 2.0 * kDegToRad;
 
 // Code tracking error of a direct signal with one reflection of relative
 // amplitude alpha and excess path delta: narrow-correlator envelope
@@ -380,6 +390,11 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
     for (const SatId& sat : sats) {
       const KeplerEphemeris* eph = nav.SelectKepler(sat, t_true - 0.075, selection);
       if (eph == nullptr) continue;
+      const Eigen::Vector3d quick_m = ComputeKeplerState(*eph, t_true - 0.075).pos_ecef_m;
+      if (AzElFromEnu(r_enu_ecef * (quick_m - rx)).elevation_rad <
+          o.min_elevation_deg * kDegToRad - kQuickMaskMargin_rad) {
+        continue;
+      }
       const Geometry g = LightTime(*eph, t_true, rx);
       // Azimuth/elevation in the antenna's local frame (as the solvers see
       // it); the direction in the scene's frame (ENU at the origin) for rays.
@@ -391,10 +406,10 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
       const SatConstants& sc = constants[sat];
 
       // Line of sight: what the straight ray to the satellite passes.
-      const bool by_building = snap.Blocked(ant_enu, u_enu, 1e9, {ObjectKind::kBuilding});
-      const bool by_bus = snap.Blocked(ant_enu, u_enu, 1e9, {ObjectKind::kBus});
-      const bool by_vehicle =
-          snap.Blocked(ant_enu, u_enu, 1e9, {ObjectKind::kCar, ObjectKind::kVan, ObjectKind::kTruck});
+      const unsigned hit = snap.BlockingKinds(ant_enu, u_enu, 1e9);
+      const bool by_building = hit & KindBit(ObjectKind::kBuilding);
+      const bool by_bus = hit & KindBit(ObjectKind::kBus);
+      const bool by_vehicle = hit & (KindBit(ObjectKind::kCar) | KindBit(ObjectKind::kVan) | KindBit(ObjectKind::kTruck));
       const bool blocked = by_building || by_bus || by_vehicle;
       const double sin_el = std::sin(azel.elevation_rad);
       double cn0 = o.cn0_horizon_dbhz + (o.cn0_zenith_dbhz - o.cn0_horizon_dbhz) * std::sqrt(std::max(sin_el, 0.0)) +

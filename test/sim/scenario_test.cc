@@ -185,6 +185,21 @@ TEST(Scene, BusBesideTheRigBlocksTheSkyOnItsSide) {
   EXPECT_TRUE(snap.Blocked(rig.antenna_enu_m, dir(0.0, 45.0), 1e9, {ObjectKind::kBus}));
   EXPECT_FALSE(snap.Blocked(rig.antenna_enu_m, dir(0.0, 49.0), 1e9, {ObjectKind::kBus}));
   EXPECT_FALSE(snap.Blocked(rig.antenna_enu_m, dir(180.0, 30.0), 1e9, {ObjectKind::kBus}));
+  // All kinds in one pass: the same answer as one Blocked per kind, over the whole sky.
+  EXPECT_NE(snap.BlockingKinds(rig.antenna_enu_m, dir(0.0, 45.0), 1e9) & KindBit(ObjectKind::kBus), 0u);
+  EXPECT_EQ(snap.BlockingKinds(rig.antenna_enu_m, dir(0.0, 49.0), 1e9) & KindBit(ObjectKind::kBus), 0u);
+  int blocked_rays = 0;
+  for (double az = 0.0; az < 360.0; az += 7.5) {
+    for (double el = 1.0; el < 90.0; el += 4.0) {
+      const unsigned kinds = snap.BlockingKinds(rig.antenna_enu_m, dir(az, el), 1e9);
+      for (ObjectKind k : {ObjectKind::kBuilding, ObjectKind::kBus, ObjectKind::kCar, ObjectKind::kVan,
+                           ObjectKind::kTruck, ObjectKind::kPedestrian, ObjectKind::kPole}) {
+        EXPECT_EQ((kinds & KindBit(k)) != 0, snap.Blocked(rig.antenna_enu_m, dir(az, el), 1e9, {k})) << az << " " << el;
+      }
+      blocked_rays += kinds != 0;
+    }
+  }
+  EXPECT_GT(blocked_rays, 0);
   // A reflection from the facade across the street (14 m south of the route, 17.3 m from the
   // antenna): excess 2 d cos(el) for a satellite due north.
   const auto r = scene.FindReflection(snap, rig.antenna_enu_m, dir(0.0, 40.0));
