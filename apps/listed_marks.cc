@@ -7,7 +7,7 @@ Result<ListedMarks> ListedMarks::Open(const SolveConfig& config) {
   marks.exclude_sats_ = config.exclude_sats;
   marks.time_tolerance_s_ = config.nlos_time_tolerance_s;
   if (!config.nlos_file.empty()) {
-    auto file = LosMarks::ReadCsv(config.nlos_file);
+    auto file = LosMarkStream::Open(config.nlos_file);
     if (!file.ok()) return file.status();
     marks.file_ = std::move(file.value());
   }

@@ -2,7 +2,8 @@
 // "manual") and --nlos_file (per epoch, the nlos.csv layout; any state).
 #pragma once
 
-#include <optional>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "apps/log_reader.h"
@@ -19,10 +20,12 @@ class ListedMarks {
   void Apply(MeasurementSet* set);
   int applied() const { return applied_; }      // satellite-epochs marked NLOS
   int unmatched() const { return unmatched_; }  // file marks whose satellite was not tracked
+  // A read error of --nlos_file after it was opened ("": none).
+  std::string error() const { return file_ ? file_->error() : std::string(); }
 
  private:
   std::vector<SatId> exclude_sats_;
-  std::optional<LosMarks> file_;
+  std::unique_ptr<LosMarkStream> file_;  // --nlos_file, read as the epochs come
   double time_tolerance_s_ = 0.0;
   int applied_ = 0;
   int unmatched_ = 0;

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 #include "core/line_reader.h"
@@ -77,35 +78,90 @@ Result<std::vector<SatId>> ParseSatList(const std::string& text) {
   return out;
 }
 
-Result<LosMarks> LosMarks::ReadCsv(const std::string& path) {
+namespace {
+
+// One row of a marks file: a mark, a line to pass over (blank, comment, the
+// header), or an error (*error names file:line). A row without a reason gets
+// "file:line".
+enum class MarkRow { kMark, kSkip, kError };
+
+MarkRow ParseMarkRow(const std::string& line, const LineReader& in, LosMark* m, std::string* error) {
+  if (line.empty() || line[0] == '#') return MarkRow::kSkip;
+  const std::vector<std::string> f = SplitFields(line, ',');
+  double week = 0, tow = 0;
+  if (f.size() < 3 || !ToDouble(f[0], &week) || !ToDouble(f[1], &tow)) {
+    if (in.line_number() == 1) return MarkRow::kSkip;  // header
+    *error = in.Where("expected gps_week,gps_tow_s,sat[,state,reason]");
+    return MarkRow::kError;
+  }
+  const auto sat = SatId::Parse(f[2]);
+  if (!sat) {
+    *error = in.Where("bad satellite '" + f[2] + "'");
+    return MarkRow::kError;
+  }
+  m->time = GpsTime(static_cast<int>(week), tow);
+  m->sat = *sat;
+  m->state = LosState::kNlos;
+  if (f.size() >= 4 && !f[3].empty() && !ParseLosState(f[3], &m->state)) {
+    *error = in.Where("bad state '" + f[3] + "' (unknown, los, nlos, near_boundary)");
+    return MarkRow::kError;
+  }
+  m->reason = f.size() >= 5 && !f[4].empty() ? f[4] : in.path() + ":" + std::to_string(in.line_number());
+  return MarkRow::kMark;
+}
+
+// Reads the whole file, every mark to *sink (in time order, checked).
+template <typename Sink>
+Status ScanMarks(const std::string& path, size_t* count, Sink sink) {
   auto reader = LineReader::Open(path);
   if (!reader.ok()) return reader.status();
   LineReader& in = *reader.value();
-  LosMarks marks;
-  std::string line;
+  std::string line, error;
+  LosMark m;
+  GpsTime last;
+  *count = 0;
   while (in.Next(&line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> f = SplitFields(line, ',');
-    double week = 0, tow = 0;
-    if (f.size() < 3 || !ToDouble(f[0], &week) || !ToDouble(f[1], &tow)) {
-      if (in.line_number() == 1) continue;  // header
-      return Result<LosMarks>::Error(in.Where("expected gps_week,gps_tow_s,sat[,state,reason]"));
-    }
-    const auto sat = SatId::Parse(f[2]);
-    if (!sat) return Result<LosMarks>::Error(in.Where("bad satellite '" + f[2] + "'"));
-    LosMark m;
-    m.time = GpsTime(static_cast<int>(week), tow);
-    m.sat = *sat;
-    if (f.size() >= 4 && !f[3].empty() && !ParseLosState(f[3], &m.state)) {
-      return Result<LosMarks>::Error(in.Where("bad state '" + f[3] + "' (unknown, los, nlos, near_boundary)"));
-    }
-    m.reason = f.size() >= 5 && !f[4].empty() ? f[4] : path + ":" + std::to_string(in.line_number());
-    if (!marks.marks_.empty() && m.time < marks.marks_.back().time) {
-      return Result<LosMarks>::Error(in.Where("rows are not in time order"));
-    }
-    marks.marks_.push_back(m);
+    const MarkRow row = ParseMarkRow(line, in, &m, &error);
+    if (row == MarkRow::kError) return Status::Error(error);
+    if (row == MarkRow::kSkip) continue;
+    if (*count > 0 && m.time < last) return Status::Error(in.Where("rows are not in time order"));
+    last = m.time;
+    ++*count;
+    sink(m);
   }
-  if (!in.error().empty()) return Result<LosMarks>::Error(in.error());
+  if (!in.error().empty()) return Status::Error(in.error());
+  return Status::Ok();
+}
+
+// The marks of the epoch nearest t within tolerance_s, from marks in time order.
+template <typename Container>
+std::vector<const LosMark*> MarksAt(const Container& marks, GpsTime t, double tolerance_s) {
+  std::vector<const LosMark*> out;
+  auto it = std::lower_bound(marks.begin(), marks.end(), t - tolerance_s,
+                             [](const LosMark& m, GpsTime x) { return m.time < x; });
+  double best = tolerance_s + 1e-9;
+  GpsTime best_time;
+  for (auto j = it; j != marks.end() && j->time - t <= tolerance_s; ++j) {
+    const double d = std::abs(j->time - t);
+    if (d < best) {
+      best = d;
+      best_time = j->time;
+    }
+  }
+  if (best > tolerance_s) return out;
+  for (auto j = it; j != marks.end() && j->time - t <= tolerance_s; ++j) {
+    if (std::abs(j->time - best_time) < 1e-9) out.push_back(&*j);
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<LosMarks> LosMarks::ReadCsv(const std::string& path) {
+  LosMarks marks;
+  size_t count = 0;
+  const Status st = ScanMarks(path, &count, [&](const LosMark& m) { marks.marks_.push_back(m); });
+  if (!st.ok()) return st;
   return marks;
 }
 
@@ -116,24 +172,63 @@ void LosMarks::Add(const LosMark& mark) {
 }
 
 std::vector<const LosMark*> LosMarks::At(GpsTime t, double tolerance_s) const {
-  std::vector<const LosMark*> out;
-  auto it = std::lower_bound(marks_.begin(), marks_.end(), t - tolerance_s,
-                             [](const LosMark& m, GpsTime x) { return m.time < x; });
-  // The nearest epoch of marks within the tolerance.
-  double best = tolerance_s + 1e-9;
-  GpsTime best_time;
-  for (auto j = it; j != marks_.end() && j->time - t <= tolerance_s; ++j) {
-    const double d = std::abs(j->time - t);
-    if (d < best) {
-      best = d;
-      best_time = j->time;
+  return MarksAt(marks_, t, tolerance_s);
+}
+
+LosMarkStream::LosMarkStream() = default;
+LosMarkStream::~LosMarkStream() = default;
+
+Result<std::unique_ptr<LosMarkStream>> LosMarkStream::Open(const std::string& path) {
+  std::unique_ptr<LosMarkStream> s(new LosMarkStream());
+  const Status st = ScanMarks(path, &s->rows_, [](const LosMark&) {});
+  if (!st.ok()) return st;
+  s->path_ = path;
+  if (!s->Restart()) return Result<std::unique_ptr<LosMarkStream>>::Error(s->error_);
+  s->rereads_ = 0;
+  return s;
+}
+
+bool LosMarkStream::Restart() {
+  held_.clear();
+  dropped_ = false;
+  at_end_ = false;
+  ++rereads_;
+  auto reader = LineReader::Open(path_);
+  if (!reader.ok()) {
+    error_ = path_ + ": cannot be read again: " + reader.message();
+    return false;
+  }
+  reader_ = std::move(reader.value());
+  return true;
+}
+
+std::vector<const LosMark*> LosMarkStream::At(GpsTime t, double tolerance_s) {
+  if (!error_.empty()) return {};
+  // A time before the marks already passed over: from the start again.
+  if (dropped_ && !(t - tolerance_s > last_dropped_) && !Restart()) return {};
+  std::string line, error;
+  LosMark m;
+  while (!at_end_ && (held_.empty() || !(held_.back().time - t > tolerance_s))) {
+    if (!reader_->Next(&line)) {
+      if (!reader_->error().empty()) error_ = reader_->error();
+      at_end_ = true;
+      break;
     }
+    const MarkRow row = ParseMarkRow(line, *reader_, &m, &error);
+    if (row == MarkRow::kSkip) continue;
+    if (row == MarkRow::kError || (!held_.empty() && m.time < held_.back().time)) {
+      error_ = path_ + " changed while it was read: " + (row == MarkRow::kError ? error : reader_->Where("order"));
+      break;
+    }
+    held_.push_back(std::move(m));
   }
-  if (best > tolerance_s) return out;
-  for (auto j = it; j != marks_.end() && j->time - t <= tolerance_s; ++j) {
-    if (std::abs(j->time - best_time) < 1e-9) out.push_back(&*j);
+  if (!error_.empty()) return {};
+  while (!held_.empty() && held_.front().time < t - tolerance_s) {
+    last_dropped_ = held_.front().time;
+    dropped_ = true;
+    held_.pop_front();
   }
-  return out;
+  return MarksAt(held_, t, tolerance_s);
 }
 
 }  // namespace skygraph

@@ -3,7 +3,9 @@
 // optional; a missing required file is named in the error.
 #pragma once
 
+#include <deque>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -53,6 +55,39 @@ class LosMarks {
 
  private:
   std::vector<LosMark> marks_;  // in time order
+};
+
+class LineReader;
+
+// The same marks read as the epochs ask for them: the file is checked whole
+// when opened (the errors of LosMarks::ReadCsv), then only the marks within
+// the tolerance of the time asked are held, so a day-long blocked.csv or
+// nlos.csv costs what an epoch's rows do. Times are asked in order (a time
+// before the marks passed over reads the file again from its start).
+class LosMarkStream {
+ public:
+  static Result<std::unique_ptr<LosMarkStream>> Open(const std::string& path);
+  ~LosMarkStream();
+  // As LosMarks::At; the pointers hold until the next call.
+  std::vector<const LosMark*> At(GpsTime t, double tolerance_s = 0.05);
+  size_t size() const { return rows_; }
+  // A read error after the file was opened ("": none); At() gives no marks from then on.
+  const std::string& error() const { return error_; }
+  int rereads() const { return rereads_; }  // times the file was read again from its start
+  size_t held() const { return held_.size(); }  // marks in memory now
+
+ private:
+  LosMarkStream();
+  bool Restart();
+  std::string path_;
+  size_t rows_ = 0;
+  std::unique_ptr<LineReader> reader_;
+  std::deque<LosMark> held_;  // in time order
+  bool dropped_ = false;      // marks before held_ were passed over
+  GpsTime last_dropped_;
+  bool at_end_ = false;
+  std::string error_;
+  int rereads_ = 0;
 };
 
 // Parses a comma-separated satellite list ("G23,G26,C07"); errors name the bad entry.

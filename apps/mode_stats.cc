@@ -11,8 +11,11 @@ void ModeStats::Add(bool usable, bool has_truth, const std::optional<TruthError>
   if (usable) ++solved_;
   if (error) {
     ++truth_solved_;
-    err3d_.push_back(error->e3d_m);
-    errh_.push_back(error->horizontal_m);
+    below15_ += error->e3d_m < 15.0;
+    below30_ += error->e3d_m < 30.0;
+    above40_ += error->e3d_m > 40.0;
+    err3d_.Add(error->e3d_m);
+    errh_.Add(error->horizontal_m);
   }
 }
 
@@ -24,17 +27,12 @@ ModeSummary ModeStats::Summary(const std::string& name) const {
   s.availability = epochs_ > 0 ? static_cast<double>(solved_) / epochs_ : 0.0;
   s.truth_epochs = truth_epochs_;
   s.truth_solved = truth_solved_;
-  int below15 = 0, below30 = 0, above40 = 0;
-  for (const double e : err3d_) {
-    below15 += e < 15.0;
-    below30 += e < 30.0;
-    above40 += e > 40.0;
-  }
-  s.pct_3d_below_15m = Pct(below15, err3d_.size());
-  s.pct_3d_below_30m = Pct(below30, err3d_.size());
-  s.pct_3d_above_40m = Pct(above40, err3d_.size());
-  s.error_3d_m = ComputeErrorStats(err3d_);
-  s.error_h_m = ComputeErrorStats(errh_);
+  const size_t n = static_cast<size_t>(err3d_.count());
+  s.pct_3d_below_15m = Pct(below15_, n);
+  s.pct_3d_below_30m = Pct(below30_, n);
+  s.pct_3d_above_40m = Pct(above40_, n);
+  s.error_3d_m = err3d_.Stats();
+  s.error_h_m = errh_.Stats();
   s.time_s = time_s_;
   return s;
 }

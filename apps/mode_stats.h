@@ -8,6 +8,7 @@
 
 #include "apps/run_summary.h"
 #include "apps/solution_output.h"
+#include "core/solution_io.h"
 
 namespace skygraph {
 
@@ -21,7 +22,9 @@ class ModeStats {
 
  private:
   int epochs_ = 0, solved_ = 0, truth_epochs_ = 0, truth_solved_ = 0;
-  std::vector<double> err3d_, errh_;
+  int below15_ = 0, below30_ = 0, above40_ = 0;  // 3D errors < 15 m, < 30 m, > 40 m
+  // A few bytes an epoch (core/solution_io.h): a day-long log costs about what an hour does.
+  ErrorAccumulator err3d_, errh_;
   double time_s_ = 0.0;
 };
 

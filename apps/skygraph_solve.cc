@@ -102,7 +102,7 @@ Result<std::shared_ptr<const Truth>> TruthOf(const SolveIo& io, const std::strin
   }
   const std::string path = io.truth.empty() ? log_truth : io.truth;
   if (path.empty()) return std::shared_ptr<const Truth>();
-  auto truth = Truth::ReadCsv(path);
+  auto truth = Truth::StreamCsv(path);  // checked whole, then read as the modes ask: a day-long file costs little
   if (!truth.ok()) return truth.status();
   return std::shared_ptr<const Truth>(std::make_shared<Truth>(std::move(truth.value())));
 }

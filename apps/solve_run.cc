@@ -21,11 +21,12 @@ Result<std::unique_ptr<SolveRun>> OpenSolveRun(const SolveConfig& config, RinexN
     if (!located.ok()) return located.status();
     log = located.value();
     if (!log.blocked.empty()) {
-      auto blocked = LosMarks::ReadCsv(log.blocked);
+      auto blocked = LosMarkStream::Open(log.blocked);
       if (!blocked.ok()) return blocked.status();
       run->blocked = std::move(blocked.value());
     }
   }
+  run->truth = config.truth;
   auto listed = ListedMarks::Open(config);
   if (!listed.ok()) return listed.status();
   run->listed = std::move(listed.value());
@@ -53,7 +54,11 @@ Status SolveRun::Finish(RunSummary* summary) {
   }
   summary->nlos_marks_applied = listed.applied() + (lidar ? lidar->applied() : 0);
   summary->nlos_marks_unmatched = listed.unmatched();
-  summary->has_nlos_score = blocked.has_value();
+  summary->has_nlos_score = blocked != nullptr;
+  // The files read as the run went (docs/architecture.md): one that could not be read to its end fails the run.
+  if (blocked && !blocked->error().empty()) return Status::Error(blocked->error());
+  if (!listed.error().empty()) return Status::Error(listed.error());
+  if (truth && !truth->error().empty()) return Status::Error(truth->error());
   return Status::Ok();
 }
 

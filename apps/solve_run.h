@@ -22,7 +22,8 @@ namespace skygraph {
 struct SolveRun {
   NavData nav;
   std::unique_ptr<RinexObsReader> obs;
-  std::optional<LosMarks> blocked;    // the log's blocked.csv
+  std::unique_ptr<LosMarkStream> blocked;  // the log's blocked.csv (nullptr: none)
+  std::shared_ptr<const Truth> truth;       // config.truth (a streamed truth.csv is read as the modes ask)
   ListedMarks listed;                 // --exclude_sats, --nlos_file
   std::unique_ptr<LidarMarks> lidar;  // nullptr without LiDAR marks
   std::vector<std::unique_ptr<ModeRun>> modes;

@@ -179,33 +179,84 @@ Result<std::vector<PosRecord>> ReadRtklibPos(const std::string& path) {
   return out;
 }
 
-Result<Truth> Truth::ReadCsv(const std::string& path) {
+namespace {
+
+// One row of a truth CSV: a sample (*t, *p), a line to pass over (blank,
+// comment, the header), or an error (*error names file:line).
+enum class TruthRow { kSample, kSkip, kError };
+
+TruthRow ParseTruthRow(const std::string& line, const LineReader& in, GpsTime* t, Eigen::Vector3d* p,
+                       std::string* error) {
+  if (line.empty() || line[0] == '#') return TruthRow::kSkip;
+  const std::vector<std::string> tok = Tokens(line, true);
+  double week = 0, tow = 0, lat = 0, lon = 0, h = 0;
+  if (tok.size() < 5 || !ToDouble(tok[0], &week) || !ToDouble(tok[1], &tow) || !ToDouble(tok[2], &lat) ||
+      !ToDouble(tok[3], &lon) || !ToDouble(tok[4], &h)) {
+    if (in.line_number() == 1) return TruthRow::kSkip;  // header line
+    *error = in.Where("expected gps_week,gps_tow_s,lat_deg,lon_deg,height_m");
+    return TruthRow::kError;
+  }
+  if (std::abs(lat) > 90.0 || std::abs(lon) > 360.0) {
+    *error = in.Where("latitude or longitude out of range");
+    return TruthRow::kError;
+  }
+  *t = GpsTime(static_cast<int>(week), tow);
+  *p = LlhToEcef(Llh{lat * kDegToRad, lon * kDegToRad, h});
+  return TruthRow::kSample;
+}
+
+// Reads the whole file: every sample to *sink (in order, checked), the count
+// and the first and last times.
+template <typename Sink>
+Status ScanTruth(const std::string& path, size_t* count, GpsTime* begin, GpsTime* end, Sink sink) {
   auto reader = LineReader::Open(path);
   if (!reader.ok()) return reader.status();
   LineReader& in = *reader.value();
-  Truth truth;
-  std::string line;
+  std::string line, error;
+  GpsTime t, last;
+  Eigen::Vector3d p;
+  *count = 0;
   while (in.Next(&line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> tok = Tokens(line, true);
-    double week = 0, tow = 0, lat = 0, lon = 0, h = 0;
-    if (tok.size() < 5 || !ToDouble(tok[0], &week) || !ToDouble(tok[1], &tow) || !ToDouble(tok[2], &lat) ||
-        !ToDouble(tok[3], &lon) || !ToDouble(tok[4], &h)) {
-      if (in.line_number() == 1) continue;  // header line
-      return Result<Truth>::Error(in.Where("expected gps_week,gps_tow_s,lat_deg,lon_deg,height_m"));
-    }
-    if (std::abs(lat) > 90.0 || std::abs(lon) > 360.0) {
-      return Result<Truth>::Error(in.Where("latitude or longitude out of range"));
-    }
-    const GpsTime t(static_cast<int>(week), tow);
-    if (!truth.times_.empty() && !(t > truth.times_.back())) {
-      return Result<Truth>::Error(in.Where("rows are not in increasing time order"));
-    }
-    truth.times_.push_back(t);
-    truth.points_.push_back(LlhToEcef(Llh{lat * kDegToRad, lon * kDegToRad, h}));
+    const TruthRow row = ParseTruthRow(line, in, &t, &p, &error);
+    if (row == TruthRow::kError) return Status::Error(error);
+    if (row == TruthRow::kSkip) continue;
+    if (*count > 0 && !(t > last)) return Status::Error(in.Where("rows are not in increasing time order"));
+    if (*count == 0) *begin = t;
+    last = t;
+    ++*count;
+    sink(t, p);
   }
-  if (!in.error().empty()) return Result<Truth>::Error(in.error());
-  if (truth.times_.empty()) return Result<Truth>::Error(path + ": no truth rows");
+  if (!in.error().empty()) return Status::Error(in.error());
+  if (*count == 0) return Status::Error(path + ": no truth rows");
+  *end = last;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Truth::Truth() = default;
+Truth::Truth(Truth&&) noexcept = default;
+Truth& Truth::operator=(Truth&&) noexcept = default;
+Truth::~Truth() = default;
+
+Result<Truth> Truth::ReadCsv(const std::string& path) {
+  Truth truth;
+  const Status st = ScanTruth(path, &truth.count_, &truth.begin_, &truth.end_, [&](GpsTime t, const Eigen::Vector3d& p) {
+    truth.times_.push_back(t);
+    truth.points_.push_back(p);
+  });
+  if (!st.ok()) return st;
+  truth.at_end_ = true;
+  return truth;
+}
+
+Result<Truth> Truth::StreamCsv(const std::string& path) {
+  Truth truth;
+  const Status st = ScanTruth(path, &truth.count_, &truth.begin_, &truth.end_, [](GpsTime, const Eigen::Vector3d&) {});
+  if (!st.ok()) return st;
+  truth.path_ = path;
+  if (!truth.Restart()) return Result<Truth>::Error(truth.error_);
+  truth.rereads_ = 0;
   return truth;
 }
 
@@ -213,13 +264,63 @@ Truth Truth::Static(const Eigen::Vector3d& pos_ecef_m) {
   Truth t;
   t.is_static_ = true;
   t.static_pos_ = pos_ecef_m;
+  t.at_end_ = true;
   return t;
+}
+
+bool Truth::Restart() const {
+  times_.clear();
+  points_.clear();
+  from_start_ = true;
+  at_end_ = false;
+  ++rereads_;
+  auto reader = LineReader::Open(path_);
+  if (!reader.ok()) {
+    error_ = path_ + ": cannot be read again: " + reader.message();
+    reader_.reset();
+    return false;
+  }
+  reader_ = std::move(reader.value());
+  return true;
+}
+
+void Truth::ReadPast(GpsTime t) const {
+  std::string line, error;
+  GpsTime time;
+  Eigen::Vector3d p;
+  while (!at_end_ && error_.empty() && (times_.empty() || !(times_.back() > t))) {
+    if (!reader_->Next(&line)) {
+      if (!reader_->error().empty()) error_ = reader_->error();
+      at_end_ = true;
+      break;
+    }
+    const TruthRow row = ParseTruthRow(line, *reader_, &time, &p, &error);
+    if (row == TruthRow::kSkip) continue;
+    if (row == TruthRow::kError || (!times_.empty() && !(time > times_.back()))) {
+      error_ = path_ + " changed while it was read: " + (row == TruthRow::kError ? error : reader_->Where("order"));
+      break;
+    }
+    times_.push_back(time);
+    points_.push_back(p);
+  }
 }
 
 bool Truth::At(GpsTime t, Eigen::Vector3d* p, double max_gap_s) const {
   if (is_static_) {
     *p = static_pos_;
     return true;
+  }
+  if (!path_.empty()) {
+    // Streamed: the samples around t (a time before those held: from the start again).
+    if (!error_.empty()) return false;
+    if (!from_start_ && (times_.empty() || t < times_.front()) && !Restart()) return false;
+    ReadPast(t);
+    if (!error_.empty()) return false;
+    while (times_.size() > 2 && times_[1] < t - kStreamKeep_s) {
+      times_.pop_front();
+      points_.pop_front();
+      from_start_ = false;
+    }
   }
   if (times_.empty()) return false;
   const auto it = std::lower_bound(times_.begin(), times_.end(), t);
@@ -247,6 +348,37 @@ double PercentileSorted(const std::vector<double>& s, double q) {
   const size_t i = static_cast<size_t>(std::floor(pos));
   const size_t j = std::min(i + 1, s.size() - 1);
   return s[i] + (pos - static_cast<double>(i)) * (s[j] - s[i]);
+}
+
+void ErrorAccumulator::Add(double e) {
+  ++count_;
+  sum_ += e;
+  sum_sq_ += e * e;
+  max_ = count_ == 1 ? e : std::max(max_, e);
+  kept_.push_back(static_cast<float>(e));
+}
+
+ErrorStats ErrorAccumulator::Stats() const {
+  ErrorStats st;
+  st.count = count_;
+  if (count_ == 0) return st;
+  const double n = static_cast<double>(count_);
+  st.mean = sum_ / n;
+  st.rms = std::sqrt(sum_sq_ / n);
+  st.std = std::sqrt(std::max(0.0, sum_sq_ / n - st.mean * st.mean));
+  st.max = max_;
+  // Order statistics i and i + 1 of the kept errors, interpolated as PercentileSorted does.
+  const auto percentile = [&](double q) {
+    const double pos = q * (n - 1.0);
+    const size_t i = static_cast<size_t>(std::floor(pos));
+    std::nth_element(kept_.begin(), kept_.begin() + static_cast<long>(i), kept_.end());
+    const double a = kept_[i];
+    const double b = i + 1 < kept_.size() ? *std::min_element(kept_.begin() + static_cast<long>(i) + 1, kept_.end()) : a;
+    return std::min(max_, a + (pos - static_cast<double>(i)) * (b - a));
+  };
+  st.p50 = percentile(0.5);
+  st.p95 = percentile(0.95);
+  return st;
 }
 
 ErrorStats ComputeErrorStats(std::vector<double> e) {

@@ -3,6 +3,7 @@
 #include "apps/log_reader.h"
 
 #include <cstdlib>
+#include <algorithm>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -98,6 +99,56 @@ TEST(LosMarks, BadRowsNameFileAndLine) {
   EXPECT_NE(LosMarks::ReadCsv(dir + "/d.csv").message().find("d.csv:2: rows are not in time order"),
             std::string::npos);
   EXPECT_FALSE(LosMarks::ReadCsv(dir + "/missing.csv").ok());
+}
+
+TEST(LosMarkStream, GivesWhatTheWholeFileGivesHoldingOneEpoch) {
+  const std::string dir = MakeDir("stream");
+  // A day-like blocked.csv: 1-3 satellites an epoch, some epochs without rows, off-grid times.
+  std::string text = "gps_week,gps_tow_s,sat,state,reason\n";
+  for (int k = 0; k < 3000; ++k) {
+    if (k % 7 == 3) continue;
+    const std::string tow = std::to_string(1000 + k) + (k % 11 == 0 ? ".020" : ".000");
+    for (int s = 0; s <= k % 3; ++s) {
+      text += "2051," + tow + ",G" + std::to_string(10 + s) + (s == 1 ? ",near_boundary,edge\n" : "\n");
+    }
+  }
+  Write(dir + "/blocked.csv", text);
+  auto all = LosMarks::ReadCsv(dir + "/blocked.csv");
+  auto stream = LosMarkStream::Open(dir + "/blocked.csv");
+  ASSERT_TRUE(all.ok() && stream.ok()) << stream.message();
+  EXPECT_EQ(stream.value()->size(), all->size());
+  size_t most_held = 0;
+  int epochs_with_marks = 0;
+  for (double tow = 995.0; tow < 4005.0; tow += 0.5) {
+    const auto a = all->At(GpsTime(2051, tow)), b = stream.value()->At(GpsTime(2051, tow));
+    ASSERT_EQ(a.size(), b.size()) << tow;
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i]->time, b[i]->time);
+      EXPECT_EQ(a[i]->sat, b[i]->sat);
+      EXPECT_EQ(a[i]->state, b[i]->state);
+      EXPECT_EQ(a[i]->reason, b[i]->reason);
+    }
+    epochs_with_marks += !a.empty();
+    most_held = std::max(most_held, stream.value()->held());
+  }
+  EXPECT_GT(epochs_with_marks, 2000);
+  EXPECT_LE(most_held, 6u);  // this epoch's rows and the next one's, of 5998
+  EXPECT_EQ(stream.value()->rereads(), 0);
+  // Back to the start: the file is read again.
+  EXPECT_EQ(stream.value()->At(GpsTime(2051, 1000.0)).size(), 1u);
+  EXPECT_EQ(stream.value()->rereads(), 1);
+  EXPECT_TRUE(stream.value()->error().empty());
+}
+
+TEST(LosMarkStream, CheckedWhenOpened) {
+  const std::string dir = MakeDir("badstream");
+  Write(dir + "/d.csv", "2051,101.0,G05\n2051,100.0,G05\n");
+  EXPECT_NE(LosMarkStream::Open(dir + "/d.csv").message().find("d.csv:2: rows are not in time order"),
+            std::string::npos);
+  Write(dir + "/a.csv", "gps_week,gps_tow_s,sat\n2051,100.0,G05\n2051,abc,G05\n");
+  EXPECT_NE(LosMarkStream::Open(dir + "/a.csv").message().find("a.csv:3: expected gps_week,gps_tow_s,sat"),
+            std::string::npos);
+  EXPECT_FALSE(LosMarkStream::Open(dir + "/missing.csv").ok());
 }
 
 TEST(ParseSatList, ParsesAndNamesTheBadEntry) {

@@ -83,6 +83,115 @@ TEST(Truth, ReadsUrbanNavGroundTruth) {
   EXPECT_EQ(t->end_time(), GpsTime(2051, 47185.0));
 }
 
+// A truth file of n samples at 1 Hz from tow 1000, with gaps at 1500-1504 (4 s missing).
+std::string TruthFile(const std::string& name, int n) {
+  const std::string path = TempPath(name);
+  std::ofstream out(path);
+  out << "gps_week,gps_tow_s,lat_deg,lon_deg,height_m\n";
+  for (int k = 0; k < n; ++k) {
+    if (k > 500 && k < 505) continue;
+    out << "2051," << 1000 + k << ",22.3," << 114.1 + 1e-6 * k << "," << 10.0 + 0.01 * k << "\n";
+  }
+  return path;
+}
+
+TEST(Truth, StreamedGivesWhatTheWholeFileGivesHoldingAFewMinutes) {
+  const std::string path = TruthFile("truth_day.csv", 5000);
+  auto all = Truth::ReadCsv(path);
+  auto stream = Truth::StreamCsv(path);
+  ASSERT_TRUE(all.ok() && stream.ok()) << stream.message();
+  EXPECT_EQ(stream->size(), all->size());
+  EXPECT_EQ(stream->begin_time(), all->begin_time());
+  EXPECT_EQ(stream->end_time(), all->end_time());
+  // A solve's pattern: real-time epochs, the smoothed window 9 s behind, off-grid and beyond the ends.
+  size_t most_held = 0;
+  int compared = 0, found = 0;
+  for (double tow = 990.0; tow < 6010.0; tow += 0.75) {
+    for (double lag : {0.0, 9.0}) {
+      Eigen::Vector3d a, b;
+      const bool ha = all->At(GpsTime(2051, tow - lag), &a), hb = stream->At(GpsTime(2051, tow - lag), &b);
+      ASSERT_EQ(ha, hb) << tow - lag;
+      if (ha) {
+        EXPECT_EQ(a, b) << tow - lag;
+        ++found;
+      }
+      ++compared;
+    }
+    most_held = std::max(most_held, stream->held());
+  }
+  EXPECT_GT(found, 12000);
+  EXPECT_LT(found, compared);  // the gap and the ends have no truth
+  EXPECT_LE(most_held, 610u);  // kStreamKeep_s at 1 Hz, of 4996 samples
+  EXPECT_EQ(stream->rereads(), 0);
+  // A batch mode at the end asks from the start again: the file is read again once.
+  for (double tow = 1000.0; tow < 6000.0; tow += 1.0) {
+    Eigen::Vector3d a, b;
+    const bool has = all->At(GpsTime(2051, tow), &a);
+    ASSERT_EQ(has, stream->At(GpsTime(2051, tow), &b)) << tow;
+    if (has) {
+      EXPECT_EQ(a, b);
+    }
+  }
+  EXPECT_EQ(stream->rereads(), 1);
+  EXPECT_TRUE(stream->error().empty());
+}
+
+TEST(Truth, StreamedFileCheckedWhenOpenedAndReadErrorsKept) {
+  const std::string bad = TempPath("truth_stream_bad.csv");
+  std::ofstream(bad) << "2051,100,22.3,114.1,10\n2051,101,22.3,114.1,12\n2051,100.5,22.3,114.1,12\n";
+  auto b = Truth::StreamCsv(bad);
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.message().find("truth_stream_bad.csv:3: rows are not in increasing time order"), std::string::npos)
+      << b.message();
+  EXPECT_NE(Truth::StreamCsv(TempPath("missing.csv")).message().find("missing.csv"), std::string::npos);
+  // The file disappears after the stream has passed its start: the next read from the start fails, kept as error().
+  const std::string path = TruthFile("truth_vanishing.csv", 2000);
+  auto s = Truth::StreamCsv(path);
+  ASSERT_TRUE(s.ok());
+  Eigen::Vector3d p;
+  EXPECT_TRUE(s->At(GpsTime(2051, 1900.0), &p));
+  ASSERT_EQ(std::remove(path.c_str()), 0);
+  EXPECT_FALSE(s->At(GpsTime(2051, 1000.0), &p));
+  EXPECT_NE(s->error().find("truth_vanishing.csv: cannot be read again"), std::string::npos) << s->error();
+  EXPECT_FALSE(s->At(GpsTime(2051, 1950.0), &p));
+}
+
+TEST(ErrorStats, AccumulatedOneAtATimeAsComputedFromTheWholeVector) {
+  ErrorAccumulator small;
+  for (double e : {3.0, 1.0, 4.0, 2.0}) small.Add(e);
+  const ErrorStats s = small.Stats();
+  EXPECT_EQ(s.count, 4);
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_DOUBLE_EQ(s.p50, 2.5);
+  EXPECT_NEAR(s.p95, 3.85, 1e-12);
+  EXPECT_DOUBLE_EQ(s.max, 4.0);
+  EXPECT_EQ(ErrorAccumulator().Stats().count, 0);
+  // Errors of a day: every statistic as ComputeErrorStats gives it; the
+  // percentiles within the single-precision rounding of the kept errors.
+  ErrorAccumulator day;
+  std::vector<double> all;
+  uint64_t x = 88172645463325252ull;
+  for (int k = 0; k < 86400; ++k) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    const double e = 0.5 + 40.0 * static_cast<double>(x % 1000003) / 1000003.0 * ((x >> 40) % 7 == 0 ? 3.0 : 1.0);
+    day.Add(e);
+    all.push_back(e);
+  }
+  const ErrorStats a = day.Stats(), b = ComputeErrorStats(all);
+  EXPECT_EQ(a.count, b.count);
+  EXPECT_EQ(a.max, b.max);
+  EXPECT_NEAR(a.mean, b.mean, 1e-12 * b.mean);
+  EXPECT_NEAR(a.rms, b.rms, 1e-12 * b.rms);
+  EXPECT_NEAR(a.std, b.std, 1e-10 * b.std);
+  EXPECT_NEAR(a.p50, b.p50, 1e-7 * b.p50);
+  EXPECT_NEAR(a.p95, b.p95, 1e-7 * b.p95);
+  EXPECT_NE(a.p50, a.p95);
+  // Stats() reorders the kept errors only: asking twice gives the same.
+  const ErrorStats again = day.Stats();
+  EXPECT_EQ(again.p50, a.p50);
+  EXPECT_EQ(again.p95, a.p95);
+}
+
 TEST(ErrorStats, KnownValues) {
   const ErrorStats s = ComputeErrorStats({1.0, 2.0, 3.0, 4.0});
   EXPECT_EQ(s.count, 4);
