@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "core/line_reader.h"
@@ -78,6 +79,14 @@ Result<std::vector<SatId>> ParseSatList(const std::string& text) {
   return out;
 }
 
+std::string LosMarkCsvRow(const LosMark& m) {
+  char head[64];
+  std::snprintf(head, sizeof(head), "%d,%.3f,", m.time.week(), m.time.tow_s());
+  std::string reason = m.reason;
+  std::replace(reason.begin(), reason.end(), ',', ';');
+  return head + m.sat.ToString() + "," + LosStateName(m.state) + "," + reason + "\n";
+}
+
 namespace {
 
 // One row of a marks file: a mark, a line to pass over (blank, comment, the
@@ -99,7 +108,10 @@ MarkRow ParseMarkRow(const std::string& line, const LineReader& in, LosMark* m, 
     *error = in.Where("bad satellite '" + f[2] + "'");
     return MarkRow::kError;
   }
-  m->time = GpsTime(static_cast<int>(week), tow);
+  if (!GpsTimeFromWeekTow(week, tow, &m->time)) {
+    *error = in.Where("expected a whole GPS week 0-" + std::to_string(kMaxGpsWeek) + " and seconds of week 0-604800");
+    return MarkRow::kError;
+  }
   m->sat = *sat;
   m->state = LosState::kNlos;
   if (f.size() >= 4 && !f[3].empty() && !ParseLosState(f[3], &m->state)) {

@@ -151,6 +151,24 @@ TEST(LosMarkStream, CheckedWhenOpened) {
   EXPECT_FALSE(LosMarkStream::Open(dir + "/missing.csv").ok());
 }
 
+TEST(LosMarks, WrittenRowsReadBackWithFiveFields) {
+  const std::string dir = MakeDir("rows");
+  LosMark m;
+  m.time = GpsTime(2002, 111600.5);
+  m.sat = *SatId::Parse("C07");
+  m.state = LosState::kNlos;
+  m.reason = "bus 0: below the top edge, S 880.3 deg2 > 10.0, C/N0 31.0 < 45.0";
+  const std::string row = LosMarkCsvRow(m);
+  EXPECT_EQ(row, "2002,111600.500,C07,nlos,bus 0: below the top edge; S 880.3 deg2 > 10.0; C/N0 31.0 < 45.0\n");
+  Write(dir + "/nlos.csv", std::string(kLosMarkCsvHeader) + row);
+  auto marks = LosMarks::ReadCsv(dir + "/nlos.csv");
+  ASSERT_TRUE(marks.ok()) << marks.message();
+  ASSERT_EQ(marks->size(), 1u);
+  EXPECT_EQ(marks->marks()[0].sat, m.sat);
+  EXPECT_EQ(marks->marks()[0].state, LosState::kNlos);
+  EXPECT_EQ(marks->marks()[0].reason, "bus 0: below the top edge; S 880.3 deg2 > 10.0; C/N0 31.0 < 45.0");
+}
+
 TEST(ParseSatList, ParsesAndNamesTheBadEntry) {
   auto sats = ParseSatList("G23,G26, C07");
   ASSERT_TRUE(sats.ok());
@@ -158,6 +176,16 @@ TEST(ParseSatList, ParsesAndNamesTheBadEntry) {
   EXPECT_EQ((*sats)[2].ToString(), "C07");
   EXPECT_TRUE(ParseSatList("")->empty());
   EXPECT_NE(ParseSatList("G23,K1").message().find("bad satellite 'K1'"), std::string::npos);
+}
+
+
+TEST(LosMarks, TimesOutOfRangeNameTheLine) {
+  const std::string dir = MakeDir("rangemarks");
+  for (const char* row : {"2051,1e18,G05", "99999999999,100,G05", "-3,100,G05", "2051,-1,G05"}) {
+    Write(dir + "/m.csv", std::string("gps_week,gps_tow_s,sat\n") + row + "\n");
+    const std::string m = LosMarks::ReadCsv(dir + "/m.csv").message();
+    EXPECT_NE(m.find("m.csv:2: expected a whole GPS week"), std::string::npos) << row << ": " << m;
+  }
 }
 
 }  // namespace
