@@ -27,3 +27,8 @@ add_executable(bench_simulator simulator_bench.cc)
 target_link_libraries(bench_simulator PRIVATE skygraph_sim benchmark::benchmark)
 target_compile_definitions(bench_simulator PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 skygraph_target_options(bench_simulator)
+
+# A day-long log through the window mode: per-epoch median at 1 h, 6 h, 24 h and peak RSS (issue 12).
+add_executable(bench_day_log day_log_bench.cc)
+target_link_libraries(bench_day_log PRIVATE skygraph_flags benchmark::benchmark)
+skygraph_target_options(bench_day_log)

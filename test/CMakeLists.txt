@@ -48,6 +48,8 @@ add_dependencies(programs_test skygraph_solve skygraph_detect skygraph_experimen
 # Two runs of skygraph_solve / skygraph_simulate give byte-identical outputs (docs/robustness.md).
 skygraph_add_test(determinism_test SOURCES apps/determinism_test.cc LIBS)
 add_dependencies(determinism_test skygraph_solve skygraph_simulate)
+skygraph_add_test(long_log_test SOURCES apps/long_log_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(long_log_test skygraph_solve skygraph_simulate)
 
 add_subdirectory(factors)
 add_subdirectory(perception)
