@@ -48,6 +48,7 @@ add_dependencies(programs_test skygraph_solve skygraph_detect skygraph_experimen
 # Two runs of skygraph_solve / skygraph_simulate give byte-identical outputs (docs/robustness.md).
 skygraph_add_test(determinism_test SOURCES apps/determinism_test.cc LIBS)
 add_dependencies(determinism_test skygraph_solve skygraph_simulate)
+# A long log gives each epoch what a shorter one does (docs/sweep.md, "A day-long log").
 skygraph_add_test(long_log_test SOURCES apps/long_log_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(long_log_test skygraph_solve skygraph_simulate)
 
