@@ -4,6 +4,7 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -33,10 +34,18 @@ struct Exec {
   std::string out, err;
 };
 
-// The test program's temporary folder (TEST_TMPDIR), without a trailing '/'.
+// This process's folder under the test program's temporary folder
+// (TEST_TMPDIR), without a trailing '/': ctest runs every test of a program
+// as its own process, at the same time as the others, so each has its own
+// logs, sweeps and command outputs.
 inline std::string Tmp() {
-  std::string dir = ::testing::TempDir();
-  while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+  static const std::string dir = [] {
+    std::string d = ::testing::TempDir();
+    while (d.size() > 1 && d.back() == '/') d.pop_back();
+    d += "/process_" + std::to_string(getpid());
+    EXPECT_EQ(std::system(("mkdir -p '" + d + "'").c_str()), 0);
+    return d;
+  }();
   return dir;
 }
 
