@@ -18,6 +18,10 @@ PACKAGES=(
   # page in headless Chromium (text in DejaVu) and decodes its screenshot with
   # libpng; gpsbabel reads the NMEA, KML and GPX files back.
   chromium fonts-dejavu-core libpng-dev gpsbabel
+  # skygraph_sweep (issue 12): its parallel engine runs GNU parallel; its
+  # Slurm test starts munged, slurmctld and slurmd on localhost (their
+  # packaged services stay off without /etc/slurm/slurm.conf).
+  parallel slurm-wlm munge
 )
 FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev)
 if [ "${1:-}" = "--fuzz" ]; then

@@ -54,12 +54,16 @@ add_dependencies(determinism_test skygraph_solve skygraph_simulate)
 # The catalogue of faults: skygraph_solve on broken simulated logs (docs/robustness.md).
 skygraph_add_test(faults_test SOURCES apps/faults_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(faults_test skygraph_solve skygraph_simulate)
+# A long log gives each epoch what a shorter one does (docs/sweep.md, "A day-long log").
+skygraph_add_test(long_log_test SOURCES apps/long_log_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(long_log_test skygraph_solve skygraph_simulate)
 
 add_subdirectory(factors)
 add_subdirectory(perception)
 add_subdirectory(sim)
 add_subdirectory(import)
 add_subdirectory(report)
+add_subdirectory(sweep)
 if(NOT SKYGRAPH_FUZZ)
   add_subdirectory(fuzz)  # fuzz_regression_test
 endif()
