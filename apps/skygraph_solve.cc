@@ -50,7 +50,14 @@ DEFINE_bool(reference_from_header, false,
             "static reference = the observation header's APPROX POSITION XYZ raised by ANTENNA: DELTA H");
 DEFINE_string(out, "", "output directory (created); empty writes nothing but the table");
 DEFINE_string(pos_format, "xyz", "format of <mode>.pos: xyz (ECEF) or llh");
-DEFINE_string(iono, "klobuchar", "ionosphere model: klobuchar or none");
+DEFINE_string(iono, "klobuchar",
+              "ionosphere: klobuchar, none, iono_free (dual-frequency code combination; satellites without a "
+              "second code are left out) or auto (dual-frequency where a satellite has two codes, smoothed over "
+              "--iono_smoothing_s, Klobuchar for the rest)");
+DEFINE_double(iono_smoothing_s, 120.0, "--iono=auto: span of the line fitted to each satellite's dual-frequency delay, s");
+DEFINE_string(second_frequency, "default",
+              "second code of the dual-frequency ionosphere: default (GPS L2 then L5, GLONASS G2, Galileo E5a then "
+              "E5b, BeiDou B3I then B2I) or rtklib243 (L2, G2, E5b, B2I: rnx2rtkp's l1+l2)");
 DEFINE_string(beidou_iono, "bds", "Klobuchar coefficients for BeiDou: bds (its own when the nav file has them) or gps");
 DEFINE_string(tropo, "saastamoinen", "troposphere model: saastamoinen or none");
 DEFINE_string(group_delay, "icd", "satellite group delays: icd, or rtklib243 (as RTKLIB 2.4.3: Galileo BGD E5a/E1 for every message)");
@@ -106,9 +113,12 @@ Result<SolveConfig> ConfigFromFlags() {
     if (!sys || s[0] == ' ') return Result<SolveConfig>::Error("--systems: unknown system '" + s + "' (G R E C J)");
     c.measurement.systems[static_cast<int>(*sys)] = true;
   }
-  if (FLAGS_iono == "klobuchar") c.measurement.iono = IonoModel::kKlobuchar;
-  else if (FLAGS_iono == "none") c.measurement.iono = IonoModel::kNone;
-  else return Result<SolveConfig>::Error("--iono: expected klobuchar or none");
+  if (!ParseIonoModel(FLAGS_iono, &c.measurement.iono)) {
+    return Result<SolveConfig>::Error("--iono: expected klobuchar, none, iono_free or auto");
+  }
+  c.measurement.dual_iono.window_s = FLAGS_iono_smoothing_s;
+  if (FLAGS_second_frequency == "rtklib243") c.obs_codes.second = ObsCodePriority::Rtklib243SecondCodes();
+  else if (FLAGS_second_frequency != "default") return Result<SolveConfig>::Error("--second_frequency: expected default or rtklib243");
   if (FLAGS_beidou_iono != "bds" && FLAGS_beidou_iono != "gps") {
     return Result<SolveConfig>::Error("--beidou_iono: expected bds or gps");
   }

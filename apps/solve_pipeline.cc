@@ -243,13 +243,20 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
   if (nav.NumKepler() + nav.NumGlonass() == 0) {
     return Result<RunSummary>::Error(config.nav_paths.front() + ": no usable ephemeris in the navigation file(s)");
   }
+  summary.iono_source = nav.gps_iono_source;
+  summary.iono_file = nav.gps_iono_file;
+  summary.bds_iono_source = nav.bds_iono_source;
+  std::unique_ptr<DualFrequencyIonosphere> dual_iono;
+  if (config.measurement.iono == IonoModel::kAuto) {
+    dual_iono = std::make_unique<DualFrequencyIonosphere>(config.measurement.dual_iono);
+  }
   std::unique_ptr<LosMarks> marks;
   if (!config.nlos_file.empty()) {
     auto m = LosMarks::ReadCsv(config.nlos_file);
     if (!m.ok()) return m.status();
     marks = std::make_unique<LosMarks>(std::move(m.value()));
   }
-  auto obs_result = RinexObsReader::Open(config.obs_path);
+  auto obs_result = RinexObsReader::Open(config.obs_path, config.obs_codes);
   if (!obs_result.ok()) return obs_result.status();
   RinexObsReader& obs = *obs_result.value();
 
@@ -334,6 +341,7 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
     if (config.max_epochs > 0 && summary.epochs >= config.max_epochs) break;
     ++summary.epochs;
     MeasurementSet set = BuildMeasurementSet(epoch, nav, config.measurement);
+    if (dual_iono) dual_iono->Apply(&set);
     ApplyMarks(config, marks.get(), &set, &summary);
     if (lidar) {
       // Satellite directions from the antenna: any position within a few km
@@ -385,6 +393,7 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
     }
   }
   summary.obs_stats = obs.stats();
+  if (dual_iono) summary.dual_iono_restarts = dual_iono->restarts();
   if (lidar) summary.lidar_scans_detected = lidar->scans_detected();
   if (nlos_csv) {
     Status st = nlos_csv->Close();
@@ -435,6 +444,24 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
 }
 
 namespace {
+// A string for a JSON value: quotes, backslashes and control characters escaped.
+std::string JsonEscape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 void JsonStats(std::FILE* f, const char* name, const ErrorStats& e) {
   std::fprintf(f, "\"%s\": {\"mean\": %.4f, \"std\": %.4f, \"rms\": %.4f, \"p50\": %.4f, \"p95\": %.4f, \"max\": %.4f}",
                name, e.mean, e.std, e.rms, e.p50, e.p95, e.max);
@@ -464,9 +491,13 @@ Status WriteSummaryJson(const std::string& path, const RunSummary& s) {
   std::fprintf(f,
                "  \"input\": {\"epochs\": %d, \"epochs_skipped\": %d, \"event_records\": %d, "
                "\"satellites_without_code\": %d, \"nav_records\": %d, \"nav_records_skipped\": %d, "
-               "\"nlos_marks_applied\": %d, \"nlos_marks_unmatched\": %d},\n",
+               "\"nlos_marks_applied\": %d, \"nlos_marks_unmatched\": %d, \"iono_source\": \"%s\", "
+               "\"iono_file\": \"%s\", \"iono_fallback_steps\": %d, \"bds_iono_source\": \"%s\", "
+               "\"nav_ion_records\": %d, \"dual_iono_restarts\": %d},\n",
                s.epochs, s.obs_stats.epochs_skipped, s.obs_stats.event_records, s.obs_stats.satellites_without_code,
-               s.nav_stats.records, s.nav_stats.records_skipped, s.nlos_marks_applied, s.nlos_marks_unmatched);
+               s.nav_stats.records, s.nav_stats.records_skipped, s.nlos_marks_applied, s.nlos_marks_unmatched,
+               IonoSourceName(s.iono_source), JsonEscape(s.iono_file).c_str(), s.nav_stats.iono_fallback_steps,
+               IonoSourceName(s.bds_iono_source), s.nav_stats.ion_records, s.dual_iono_restarts);
   if (s.has_nlos_score) {
     std::fprintf(f,
                  "  \"nlos\": {\"precision\": %.6f, \"recall\": %.6f, \"marked\": %d, \"blocked\": %d, "

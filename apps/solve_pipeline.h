@@ -25,6 +25,7 @@ struct SolveConfig {
   std::vector<std::string> nav_paths;
   std::vector<std::string> modes{"wls_esf"};  // names: ls, ls_esf, wls_esf, wls_esf_ne, fgo, fgo_ne, window, window_ne
   MeasurementOptions measurement;
+  ObsCodePriority obs_codes;           // signals read from the observation file (second: dual-frequency ionosphere)
   SnapshotOptions snapshot;            // mode is set per run; weighting applies to wls_* modes
   GraphOptions graph;                  // fgo/window modes; masks and weighting are taken from `snapshot`,
                                        // nlos_exclusion is set by the *_ne modes
@@ -73,6 +74,12 @@ struct RunSummary {
   bool has_nlos_score = false;    // the log has blocked.csv
   NlosScore nlos;                 // marks vs blocked.csv (summary.json "nlos")
   bool has_truth = false;
+  // Ionosphere coefficients (summary.json input.iono_source, ...): where the
+  // GPS and BeiDou Klobuchar coefficients came from (ReadRinexNavFiles).
+  IonoSource iono_source = IonoSource::kNone;
+  std::string iono_file;
+  IonoSource bds_iono_source = IonoSource::kNone;
+  int dual_iono_restarts = 0;     // --iono=auto: smoothing restarted after a jump of the dual-frequency delay
   double read_time_s = 0.0;
   double total_time_s = 0.0;
 };

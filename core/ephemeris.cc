@@ -456,6 +456,25 @@ bool NavData::Add(const GlonassEphemeris& eph) {
   return true;
 }
 
+const char* IonoSourceName(IonoSource source) {
+  switch (source) {
+    case IonoSource::kNone: return "none";
+    case IonoSource::kHeader: return "header";
+    case IonoSource::kOtherNavFile: return "other_nav_file";
+    case IonoSource::kRinex4IonRecord: return "rinex4_ion_record";
+    case IonoSource::kDefaultKlobuchar: return "default_klobuchar";
+  }
+  return "?";
+}
+
+KlobucharCoefficients DefaultKlobuchar() {
+  KlobucharCoefficients k;
+  k.alpha = {0.1118e-07, -0.7451e-08, -0.5961e-07, 0.1192e-06};
+  k.beta = {0.1167e+06, -0.2294e+06, -0.1311e+06, 0.1049e+07};
+  k.valid = true;
+  return k;
+}
+
 void NavData::Finalize() {
   for (auto& list : kepler_) {
     std::stable_sort(list.begin(), list.end(), KeplerOrder);
@@ -477,8 +496,16 @@ void NavData::Merge(const NavData& other) {
     kepler_[i].insert(kepler_[i].end(), other.kepler_[i].begin(), other.kepler_[i].end());
     glonass_[i].insert(glonass_[i].end(), other.glonass_[i].begin(), other.glonass_[i].end());
   }
-  if (!gps_iono.valid) gps_iono = other.gps_iono;
-  if (!bds_iono.valid) bds_iono = other.bds_iono;
+  if (!gps_iono.valid) {
+    gps_iono = other.gps_iono;
+    gps_iono_source = other.gps_iono_source;
+    gps_iono_file = other.gps_iono_file;
+  }
+  if (!bds_iono.valid) {
+    bds_iono = other.bds_iono;
+    bds_iono_source = other.bds_iono_source;
+    bds_iono_file = other.bds_iono_file;
+  }
   if (leap_seconds < 0) leap_seconds = other.leap_seconds;
   Finalize();
 }

@@ -78,6 +78,16 @@ struct KlobucharCoefficients {
   bool valid = false;
 };
 
+// Where a set of Klobuchar coefficients came from, in the order the readers
+// try them (docs/conventions.md, "Ionosphere coefficients"): the header of
+// the first navigation file, the header of another file given with it, a
+// RINEX 4 ION record, RTKLIB's default coefficients.
+enum class IonoSource : uint8_t { kNone, kHeader, kOtherNavFile, kRinex4IonRecord, kDefaultKlobuchar };
+const char* IonoSourceName(IonoSource source);  // "none", "header", "other_nav_file", ...
+// RTKLIB's ion_default (rtkcmn.c ionmodel, "2004/1/1"), which rnx2rtkp
+// uses when no file gives GPS coefficients.
+KlobucharCoefficients DefaultKlobuchar();
+
 // Position, velocity and clock of one satellite at one time.
 struct SatState {
   Eigen::Vector3d pos_ecef_m = Eigen::Vector3d::Zero();
@@ -166,8 +176,12 @@ class NavData {
   size_t NumKepler() const;
   size_t NumGlonass() const;
 
-  KlobucharCoefficients gps_iono;  // GPSA/GPSB (or RINEX 2 ION ALPHA/BETA)
-  KlobucharCoefficients bds_iono;  // BDSA/BDSB
+  KlobucharCoefficients gps_iono;  // GPSA/GPSB (or RINEX 2 ION ALPHA/BETA, RINEX 4 ION G.. LNAV)
+  KlobucharCoefficients bds_iono;  // BDSA/BDSB (or RINEX 4 ION C.. D1D2)
+  IonoSource gps_iono_source = IonoSource::kNone;
+  IonoSource bds_iono_source = IonoSource::kNone;
+  std::string gps_iono_file;       // the file that gave gps_iono ("" for none or the default)
+  std::string bds_iono_file;
   int leap_seconds = -1;           // from the header, -1 unknown
 
  private:

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "core/constants.h"
 
@@ -39,6 +41,7 @@ const char* RejectionName(Rejection r) {
     case Rejection::kCn0Mask: return "cn0_mask";
     case Rejection::kNlos: return "nlos";
     case Rejection::kBadValue: return "bad_value";
+    case Rejection::kNoSecondFrequency: return "no_second_frequency";
   }
   return "?";
 }
@@ -60,11 +63,37 @@ const char* ClockGroupName(int group) {
   return group >= 0 && group < kNumClockGroups ? kNames[group] : "?";
 }
 
+const char* IonoModelName(IonoModel model) {
+  switch (model) {
+    case IonoModel::kNone: return "none";
+    case IonoModel::kKlobuchar: return "klobuchar";
+    case IonoModel::kIonoFree: return "iono_free";
+    case IonoModel::kAuto: return "auto";
+  }
+  return "?";
+}
+
+bool ParseIonoModel(const std::string& text, IonoModel* model) {
+  if (text == "none") *model = IonoModel::kNone;
+  else if (text == "klobuchar") *model = IonoModel::kKlobuchar;
+  else if (text == "iono_free") *model = IonoModel::kIonoFree;
+  else if (text == "auto") *model = IonoModel::kAuto;
+  else return false;
+  return true;
+}
+
+std::string DualFrequencyIonosphereOptions::Validate() const {
+  if (!(window_s >= 0.0)) return "measurement: dual-frequency ionosphere window_s must be >= 0";
+  if (!(max_gap_s > 0.0)) return "measurement: dual-frequency ionosphere max_gap_s must be positive";
+  if (!(max_jump_m > 0.0)) return "measurement: dual-frequency ionosphere max_jump_m must be positive";
+  return "";
+}
+
 std::string MeasurementOptions::Validate() const {
   bool any = false;
   for (bool s : systems) any = any || s;
   if (!any) return "measurement: no satellite system enabled";
-  return "";
+  return dual_iono.Validate();
 }
 
 namespace {
@@ -75,25 +104,47 @@ Rejection RejectionFromWhy(const std::string& why) {
   return Rejection::kNoEphemeris;
 }
 
-// c * group delay to subtract from the pseudorange of the tracked band.
-double GroupDelayM(const KeplerEphemeris& eph, Band band, GroupDelayModel model) {
+// Group delay of a signal relative to the reference of the broadcast clock,
+// seconds (GroupDelayModel): what a user of that one signal subtracts.
+double BandGroupDelayS(const KeplerEphemeris& eph, Band band, GroupDelayModel model) {
   const GnssSystem sys = eph.sat.system();
-  double tgd_s = 0.0;
   if (sys == GnssSystem::kGps || sys == GnssSystem::kQzss) {
-    const double gamma = (kFreqL1_hz / kFreqL2_hz) * (kFreqL1_hz / kFreqL2_hz);
-    if (band == Band::kL1) tgd_s = eph.tgd_s[0];
-    else if (band == Band::kL2) tgd_s = gamma * eph.tgd_s[0];
-  } else if (sys == GnssSystem::kGalileo) {
-    const bool fnav = (eph.data_source & kGalFnavE5a) != 0;
-    const double bgd_e1 = (model == GroupDelayModel::kRtklib243 || fnav) ? eph.tgd_s[0] : eph.tgd_s[1];
-    if (band == Band::kL1) tgd_s = bgd_e1;
-    else if (band == Band::kL5) tgd_s = std::pow(kFreqL1_hz / kFreqL5_hz, 2.0) * eph.tgd_s[0];
-    else if (band == Band::kE5b) tgd_s = std::pow(kFreqL1_hz / kFreqE5b_hz, 2.0) * eph.tgd_s[1];
-  } else if (sys == GnssSystem::kBeidou) {
-    if (band == Band::kB1I) tgd_s = eph.tgd_s[0];
-    else if (band == Band::kB2I) tgd_s = eph.tgd_s[1];
+    // IS-GPS-200 20.3.3.3.3.2: the clock refers to the L1/L2 P(Y)
+    // ionosphere-free code, T_L1 = TGD, T_L2 = gamma TGD; IS-GPS-705
+    // 20.3.3.3.1.2.1: T_L5 = TGD - ISC_L5I5, the ISC unknown here (0).
+    const double tgd = eph.tgd_s[0];
+    if (band == Band::kL1 || band == Band::kL5) return tgd;
+    if (band == Band::kL2) return (kFreqL1_hz / kFreqL2_hz) * (kFreqL1_hz / kFreqL2_hz) * tgd;
+    return 0.0;
   }
-  return kSpeedOfLight_mps * tgd_s;
+  if (sys == GnssSystem::kGalileo) {
+    // OS SIS ICD 5.1.5: BGD(E1,E5x) = (T_E1 - T_E5x) / (1 - (f_E1/f_E5x)^2); the
+    // I/NAV clock refers to the E1/E5b combination (T_E1 = BGD(E1,E5b)), the
+    // F/NAV clock to E1/E5a (T_E1 = BGD(E1,E5a)).
+    const double bgd_a = eph.tgd_s[0], bgd_b = eph.tgd_s[1];
+    const double gamma_a = (kFreqL1_hz / kFreqL5_hz) * (kFreqL1_hz / kFreqL5_hz);
+    const double gamma_b = (kFreqL1_hz / kFreqE5b_hz) * (kFreqL1_hz / kFreqE5b_hz);
+    const bool fnav = model == GroupDelayModel::kIcd && (eph.data_source & kGalFnavE5a) != 0;
+    const double t_e1 = fnav ? bgd_a : bgd_b;
+    if (band == Band::kL1) return t_e1;
+    if (band == Band::kL5) return t_e1 - (1.0 - gamma_a) * bgd_a;
+    if (band == Band::kE5b) return t_e1 - (1.0 - gamma_b) * bgd_b;
+    return 0.0;
+  }
+  if (sys == GnssSystem::kBeidou) {
+    // BDS-SIS-ICD B1I 5.2.4.10: the clock refers to B3I; TGD1 is the B1I
+    // delay, TGD2 the B2I delay.
+    if (band == Band::kB1I) return eph.tgd_s[0];
+    if (band == Band::kB2I) return eph.tgd_s[1];
+    return 0.0;
+  }
+  return 0.0;
+}
+
+// The single-epoch dual-frequency delay on the first band (Measurement::iono_dual_m).
+double DualFrequencyDelayM(double p1_m, double p2_m, double t1_s, double t2_s, double f1_hz, double f2_hz) {
+  const double gamma = (f1_hz / f2_hz) * (f1_hz / f2_hz);
+  return (p2_m - p1_m - kSpeedOfLight_mps * (t2_s - t1_s)) / (gamma - 1.0);
 }
 
 }  // namespace
@@ -104,6 +155,7 @@ MeasurementSet BuildMeasurementSet(const ObsEpoch& epoch, const NavData& nav, co
   set.receiver_clock_offset_s = epoch.receiver_clock_offset_s;
   set.line = epoch.line;
   set.meas.reserve(epoch.sats.size());
+  const bool dual = options.iono == IonoModel::kIonoFree || options.iono == IonoModel::kAuto;
   std::string why;
   for (const SatObservation& obs : epoch.sats) {
     Measurement m;
@@ -113,6 +165,12 @@ MeasurementSet BuildMeasurementSet(const ObsEpoch& epoch, const NavData& nav, co
     m.pseudorange_m = obs.pseudorange_m;
     m.doppler_hz = obs.doppler_hz;
     m.cn0_dbhz = obs.cn0_dbhz;
+    m.carrier_cycles = obs.carrier_cycles;
+    m.lli = obs.lli;
+    m.code2 = obs.code2;
+    m.band2 = obs.band2;
+    m.pseudorange2_m = obs.pseudorange2_m;
+    m.cn0_2_dbhz = obs.cn0_2_dbhz;
     const GnssSystem sys = obs.sat.system();
     if (!options.systems[static_cast<int>(sys)]) {
       m.unavailable = Rejection::kSystemDisabled;
@@ -137,6 +195,11 @@ MeasurementSet BuildMeasurementSet(const ObsEpoch& epoch, const NavData& nav, co
       t_tx = t_tx - GlonassClockBias(*eph, t_tx);
       m.sat_state = ComputeGlonassState(*eph, t_tx);
       m.frequency_hz = BandFrequencyHz(obs.band, eph->freq_num);
+      if (obs.band2 != Band::kUnknown) m.frequency2_hz = BandFrequencyHz(obs.band2, eph->freq_num);
+      if (dual && HasValue(m.pseudorange2_m) && m.frequency2_hz > 0.0 && m.frequency_hz > 0.0) {
+        m.iono_dual_m = DualFrequencyDelayM(m.pseudorange_m, m.pseudorange2_m, 0.0, 0.0, m.frequency_hz,
+                                            m.frequency2_hz);
+      }
     } else {
       const KeplerEphemeris* eph = nav.SelectKepler(obs.sat, t_tx, options.ephemeris, &why);
       if (eph == nullptr) {
@@ -147,13 +210,26 @@ MeasurementSet BuildMeasurementSet(const ObsEpoch& epoch, const NavData& nav, co
       }
       t_tx = t_tx - KeplerClockBias(*eph, t_tx);
       m.sat_state = ComputeKeplerState(*eph, t_tx);
-      m.group_delay_m = GroupDelayM(*eph, obs.band, options.group_delay);
+      const double t1_s = BandGroupDelayS(*eph, obs.band, options.group_delay);
+      m.group_delay_m = kSpeedOfLight_mps * t1_s;
       m.frequency_hz = BandFrequencyHz(obs.band);
+      if (obs.band2 != Band::kUnknown) m.frequency2_hz = BandFrequencyHz(obs.band2);
+      if (dual && HasValue(m.pseudorange2_m) && m.frequency2_hz > 0.0 && m.frequency_hz > 0.0) {
+        m.iono_dual_m = DualFrequencyDelayM(m.pseudorange_m, m.pseudorange2_m, t1_s,
+                                            BandGroupDelayS(*eph, obs.band2, options.group_delay), m.frequency_hz,
+                                            m.frequency2_hz);
+      }
     }
     if (!std::isfinite(m.sat_state.pos_ecef_m.squaredNorm()) || !std::isfinite(m.sat_state.clock_bias_s) ||
         m.frequency_hz <= 0.0) {
       m.unavailable = Rejection::kBadValue;
       m.unavailable_detail = "satellite state not finite or band unknown";
+      set.meas.push_back(std::move(m));
+      continue;
+    }
+    if (options.iono == IonoModel::kIonoFree && !std::isfinite(m.iono_dual_m)) {
+      m.unavailable = Rejection::kNoSecondFrequency;
+      m.unavailable_detail = "no code on a second band (ionosphere-free combination)";
       set.meas.push_back(std::move(m));
       continue;
     }
@@ -197,25 +273,93 @@ void UpdateGeometry(const Eigen::Vector3d& rx, const NavData& nav, const Measure
     m.sat_pos_rx_frame_m = p_rot;
     m.sat_vel_rx_frame_mps = Eigen::Vector3d(ca * v.x() + sa * v.y(), -sa * v.x() + ca * v.y(), v.z());
     m.range_m = (p_rot - rx).norm();
+    // The dual-frequency delay does not depend on the receiver position.
+    m.iono_from_dual = (options.iono == IonoModel::kIonoFree || options.iono == IonoModel::kAuto) &&
+                       std::isfinite(m.iono_dual_m);
     if (!near_surface) {
       m.azel = AzEl{0.0, kPi / 2.0};
-      m.iono_m = 0.0;
+      m.iono_m = m.iono_from_dual ? m.iono_dual_m : 0.0;
       m.tropo_m = 0.0;
       continue;
     }
     m.azel = AzElFromEnu(r_enu_ecef * (p_rot - rx));
+    if (m.iono_from_dual) m.iono_m = m.iono_dual_m;
     if (reuse_atmosphere) continue;
-    m.iono_m = 0.0;
-    if (options.iono == IonoModel::kKlobuchar) {
-      if (m.sat.system() == GnssSystem::kBeidou && bds_iono) {
-        const double scale = (kFreqB1I_hz / m.frequency_hz) * (kFreqB1I_hz / m.frequency_hz);
-        m.iono_m = scale * KlobucharBdsDelayB1I(nav.bds_iono, set->time, llh, m.azel);
-      } else {
-        const double scale = (kFreqL1_hz / m.frequency_hz) * (kFreqL1_hz / m.frequency_hz);
-        m.iono_m = scale * KlobucharGpsDelayL1(nav.gps_iono, set->time, llh, m.azel);
+    if (!m.iono_from_dual) {
+      m.iono_m = 0.0;
+      if (options.iono == IonoModel::kKlobuchar || options.iono == IonoModel::kAuto) {
+        if (m.sat.system() == GnssSystem::kBeidou && bds_iono) {
+          const double scale = (kFreqB1I_hz / m.frequency_hz) * (kFreqB1I_hz / m.frequency_hz);
+          m.iono_m = scale * KlobucharBdsDelayB1I(nav.bds_iono, set->time, llh, m.azel);
+        } else {
+          const double scale = (kFreqL1_hz / m.frequency_hz) * (kFreqL1_hz / m.frequency_hz);
+          m.iono_m = scale * KlobucharGpsDelayL1(nav.gps_iono, set->time, llh, m.azel);
+        }
       }
     }
     m.tropo_m = options.troposphere ? SaastamoinenDelay(llh, m.azel.elevation_rad, options.tropo) : 0.0;
+  }
+}
+
+DualFrequencyIonosphere::DualFrequencyIonosphere(const DualFrequencyIonosphereOptions& options)
+    : options_(options) {}
+
+namespace {
+
+// Least-squares line through (t, i) samples, t relative to the epoch (<= 0),
+// evaluated at t = 0; fewer than 3 samples: their mean. leverage: the
+// variance of the value over that of one sample.
+void FitLine(const std::vector<std::pair<double, double>>& samples, double* value, double* leverage) {
+  const int n = static_cast<int>(samples.size());
+  double tm = 0.0, im = 0.0;
+  for (const auto& [t, i] : samples) {
+    tm += t;
+    im += i;
+  }
+  tm /= n;
+  im /= n;
+  double stt = 0.0, sti = 0.0;
+  for (const auto& [t, i] : samples) {
+    stt += (t - tm) * (t - tm);
+    sti += (t - tm) * (i - im);
+  }
+  if (n < 3 || !(stt > 0.0)) {
+    *value = im;
+    *leverage = 1.0 / n;
+    return;
+  }
+  *value = im - sti / stt * tm;
+  *leverage = 1.0 / n + tm * tm / stt;
+}
+
+}  // namespace
+
+void DualFrequencyIonosphere::Apply(MeasurementSet* set) {
+  std::vector<std::pair<double, double>> fit;
+  for (Measurement& m : set->meas) {
+    if (!std::isfinite(m.iono_dual_m)) continue;
+    Track& track = tracks_[m.sat.Index()];
+    std::vector<Sample>& v = track.samples;
+    const double gap = v.empty() ? 0.0 : set->time - v.back().time;
+    if (track.code2 != m.code2 || gap > options_.max_gap_s || gap < 0.0) {
+      v.clear();
+      track.code2 = m.code2;
+    }
+    while (!v.empty() && set->time - v.front().time > options_.window_s) v.erase(v.begin());
+    fit.clear();
+    for (const Sample& sample : v) fit.emplace_back(sample.time - set->time, sample.iono_m);
+    if (fit.size() >= 3) {
+      double predicted = 0.0, leverage = 0.0;
+      FitLine(fit, &predicted, &leverage);
+      if (std::abs(m.iono_dual_m - predicted) > options_.max_jump_m) {
+        v.clear();
+        fit.clear();
+        ++restarts_;
+      }
+    }
+    if (options_.window_s > 0.0) v.push_back(Sample{set->time, m.iono_dual_m});
+    fit.emplace_back(0.0, m.iono_dual_m);
+    FitLine(fit, &m.iono_dual_m, &m.iono_dual_noise);
   }
 }
 

@@ -46,6 +46,7 @@ enum class Rejection : uint8_t {
   kCn0Mask,
   kNlos,
   kBadValue,
+  kNoSecondFrequency,  // --iono=iono_free: no code on a second band
 };
 const char* RejectionName(Rejection rejection);
 
@@ -58,6 +59,25 @@ struct Measurement {
   double pseudorange_m = kMissing;
   double doppler_hz = kMissing;
   double cn0_dbhz = kMissing;
+  double carrier_cycles = kMissing;  // carrier phase of the tracked signal, cycles
+  int lli = 0;                       // its loss-of-lock indicator (bit 0 lost lock, bit 1 half-cycle ambiguity)
+  // Second frequency (dual-frequency ionosphere): code, band, carrier
+  // frequency, pseudorange and C/N0; empty / kMissing without one.
+  std::string code2;
+  Band band2 = Band::kUnknown;
+  double frequency2_hz = 0.0;
+  double pseudorange2_m = kMissing;
+  double cn0_2_dbhz = kMissing;
+  // Slant ionospheric delay on the tracked band from the two codes (m),
+  //   I = (P2 - P1 - c (T2 - T1)) / (gamma - 1),   gamma = (f1 / f2)^2,
+  // with T1, T2 the group delays of the two signals; NaN without a second
+  // code. P1 - c T1 - I is the ionosphere-free code combination (minus its
+  // group delay). DualFrequencyIonosphere replaces it by a smoothed value.
+  double iono_dual_m = kMissing;
+  // Variance of iono_dual_m as a fraction of the single-epoch one: 1 for
+  // the plain combination, lower after smoothing (the leverage of the fit).
+  double iono_dual_noise = 1.0;
+  bool iono_from_dual = false;  // UpdateGeometry: iono_m is iono_dual_m (else Klobuchar or none)
   // Satellite at transmission time (ECEF of that instant, before the Earth
   // rotation during the signal flight).
   GpsTime transmit_time;
@@ -94,12 +114,37 @@ struct MeasurementSet {
   Eigen::Vector3d atmosphere_at_ecef_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
-enum class IonoModel { kNone, kKlobuchar };
-// Which satellite group delays are applied for the tracked signal.
-//   icd:       GPS/QZSS TGD, Galileo BGD of the message family (I/NAV E5b/E1,
-//              F/NAV E5a/E1), BeiDou TGD1 (B1I) / TGD2 (B2I).
-//   rtklib243: as RTKLIB 2.4.3 b34: GPS/QZSS TGD, Galileo BGD E5a/E1 for every message, BeiDou TGD1/TGD2.
+// Ionosphere of the pseudoranges (docs/snapshot_solvers.md):
+//   none       no correction;
+//   klobuchar  broadcast Klobuchar (GPS coefficients, BeiDou's own for BeiDou);
+//   iono_free  the dual-frequency code combination (P1 - c T1 - I with the
+//              single-epoch I above); satellites without a second code are
+//              rejected (no_second_frequency), as RTKLIB's dual-freq option;
+//   auto       the dual-frequency delay where a satellite has two codes,
+//              smoothed in time by DualFrequencyIonosphere, Klobuchar for
+//              the others.
+enum class IonoModel { kNone, kKlobuchar, kIonoFree, kAuto };
+const char* IonoModelName(IonoModel model);
+bool ParseIonoModel(const std::string& text, IonoModel* model);
+// Which satellite group delays are applied (docs/conventions.md, "Group
+// delays"). Each signal's delay T is relative to the reference of the
+// broadcast clock; a single-frequency user subtracts c T, the
+// dual-frequency ionosphere takes the delays of both signals.
+//   icd:       GPS/QZSS TGD (L1), gamma TGD (L2), TGD (L5, no ISC); Galileo
+//              BGD of the message family (I/NAV: E1/E5b clock, F/NAV:
+//              E1/E5a clock); BeiDou TGD1 (B1I), TGD2 (B2I), 0 (B3I, the
+//              clock's reference).
+//   rtklib243: as RTKLIB 2.4.3 b34 (measured with Debian's rnx2rtkp): as icd,
+//              but every Galileo message is treated as I/NAV (BGD E5b/E1).
 enum class GroupDelayModel { kIcd, kRtklib243 };
+
+// Smoothing of the dual-frequency ionosphere (--iono=auto).
+struct DualFrequencyIonosphereOptions {
+  double window_s = 120.0;  // a line is fitted to each satellite's delays over this past span, s (0: no smoothing)
+  double max_gap_s = 10.0;  // a longer gap in a satellite's delays restarts its fit, s
+  double max_jump_m = 5.0;  // a delay this far from the fit's prediction restarts it (code jump, multipath), m
+  std::string Validate() const;
+};
 
 struct MeasurementOptions {
   std::array<bool, kNumSystems> systems{true, true, true, true, true, false, false};  // G R E C J S I
@@ -109,6 +154,7 @@ struct MeasurementOptions {
   bool troposphere = true;       // Saastamoinen
   TroposphereOptions tropo;
   GroupDelayModel group_delay = GroupDelayModel::kIcd;
+  DualFrequencyIonosphereOptions dual_iono;  // --iono=auto
   std::string Validate() const;
 };
 
@@ -128,6 +174,36 @@ MeasurementSet BuildMeasurementSet(const ObsEpoch& epoch, const NavData& nav, co
 inline constexpr double kAtmosphereReuseDistance_m = 0.01;
 void UpdateGeometry(const Eigen::Vector3d& receiver_ecef, const NavData& nav, const MeasurementOptions& options,
                     MeasurementSet* set);
+
+// Causal smoothing of the dual-frequency ionosphere (--iono=auto): for each
+// satellite, a straight line fitted by least squares to its delays
+// iono_dual_m of the last window_s seconds, evaluated at the epoch. The
+// slant delay changes smoothly (a few cm a minute), the code noise of the
+// single-epoch delay (about 2.2 sigma of the L1 code for GPS L1/L2) does not,
+// so the fit keeps the delay and removes most of the noise. iono_dual_noise
+// becomes the fit's leverage at the epoch (its variance over the
+// single-epoch one). A gap longer than max_gap_s, a change of the second
+// code, or a delay more than max_jump_m from the fit restart the satellite.
+class DualFrequencyIonosphere {
+ public:
+  explicit DualFrequencyIonosphere(const DualFrequencyIonosphereOptions& options = {});
+  // Smooths iono_dual_m of every measurement of the epoch that has one.
+  void Apply(MeasurementSet* set);
+  int restarts() const { return restarts_; }  // fits restarted after a jump (not counting gaps or new satellites)
+
+ private:
+  struct Sample {
+    GpsTime time;
+    double iono_m;
+  };
+  struct Track {
+    std::string code2;
+    std::vector<Sample> samples;  // oldest first, within window_s of the last
+  };
+  DualFrequencyIonosphereOptions options_;
+  std::array<Track, kMaxSatIndex> tracks_;
+  int restarts_ = 0;
+};
 
 // Clock group of a system: QZSS shares the GPS clock (same time scale),
 // every other constellation has its own receiver clock state.

@@ -33,6 +33,40 @@ std::array<std::vector<std::string>, kNumSystems> ObsCodePriority::DefaultCodes(
   return codes;
 }
 
+namespace {
+const std::vector<std::string> kGpsL2 = {"C2P", "C2Y", "C2W", "C2C", "C2M", "C2N", "C2D", "C2L", "C2S", "C2X"};
+const std::vector<std::string> kL5 = {"C5I", "C5Q", "C5X"};
+const std::vector<std::string> kE5b = {"C7I", "C7Q", "C7X"};
+const std::vector<std::string> kB3I = {"C6I", "C6Q", "C6X"};
+const std::vector<std::string> kQzssL2 = {"C2S", "C2L", "C2X"};
+
+std::vector<std::string> Concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+}  // namespace
+
+std::array<std::vector<std::string>, kNumSystems> ObsCodePriority::DefaultSecondCodes() {
+  std::array<std::vector<std::string>, kNumSystems> codes;
+  codes[static_cast<int>(GnssSystem::kGps)] = Concat(kGpsL2, kL5);
+  codes[static_cast<int>(GnssSystem::kGlonass)] = {"C2P", "C2C"};
+  codes[static_cast<int>(GnssSystem::kGalileo)] = Concat(kL5, kE5b);
+  codes[static_cast<int>(GnssSystem::kBeidou)] = Concat(kB3I, kE5b);
+  codes[static_cast<int>(GnssSystem::kQzss)] = Concat(kQzssL2, kL5);
+  codes[static_cast<int>(GnssSystem::kSbas)] = kL5;
+  return codes;
+}
+
+std::array<std::vector<std::string>, kNumSystems> ObsCodePriority::Rtklib243SecondCodes() {
+  std::array<std::vector<std::string>, kNumSystems> codes;
+  codes[static_cast<int>(GnssSystem::kGps)] = kGpsL2;
+  codes[static_cast<int>(GnssSystem::kGlonass)] = {"C2P", "C2C"};
+  codes[static_cast<int>(GnssSystem::kGalileo)] = kE5b;
+  codes[static_cast<int>(GnssSystem::kBeidou)] = kE5b;
+  codes[static_cast<int>(GnssSystem::kQzss)] = kQzssL2;
+  return codes;
+}
+
 Band BandOfCode(GnssSystem system, const std::string& code) {
   if (code.size() < 2) return Band::kUnknown;
   const char band = code[1];

@@ -42,6 +42,13 @@ struct SatObservation {
   double doppler_hz = kMissing;
   double cn0_dbhz = kMissing;
   int lli = 0;             // loss-of-lock indicator of the carrier
+  // Second frequency (dual-frequency ionosphere): the first code of
+  // ObsCodePriority::second on another band, and its C/N0; empty / kMissing
+  // when the satellite has none.
+  std::string code2;
+  Band band2 = Band::kUnknown;
+  double pseudorange2_m = kMissing;
+  double cn0_2_dbhz = kMissing;
 };
 
 struct ObsEpoch {
@@ -62,9 +69,24 @@ struct ObsEpoch {
 //   SBAS C1C
 // Codes are given in RINEX 3.03+ spelling; the reader maps RINEX 2 and 3.02
 // names onto them.
+//
+// second: the code kept on a second band for the ionosphere-free
+// combination and the dual-frequency ionosphere (first present wins, on a
+// band other than the chosen code's). Defaults (docs/conventions.md):
+//   GPS  L2 (C2P C2Y C2W C2C C2M C2N C2D C2L C2S C2X, RTKLIB's L2 order), then L5 (C5I C5Q C5X)
+//   GLO  G2 (C2P C2C)
+//   GAL  E5a (C5I C5Q C5X), then E5b (C7I C7Q C7X)
+//   BDS  B3I (C6I C6Q C6X), then B2I (C7I C7Q C7X)
+//   QZSS L2 (C2S C2L C2X), then L5;  SBAS L5
+// Rtklib243SecondCodes(): the second frequency of RTKLIB 2.4.3 b34 with
+// pos1-frequency=l1+l2 (its frequency index 1): GPS/QZSS L2, GLONASS G2,
+// Galileo E5b, BeiDou B2I.
 struct ObsCodePriority {
   std::array<std::vector<std::string>, kNumSystems> codes = DefaultCodes();
+  std::array<std::vector<std::string>, kNumSystems> second = DefaultSecondCodes();
   static std::array<std::vector<std::string>, kNumSystems> DefaultCodes();
+  static std::array<std::vector<std::string>, kNumSystems> DefaultSecondCodes();
+  static std::array<std::vector<std::string>, kNumSystems> Rtklib243SecondCodes();
 };
 
 // Band of a RINEX 3.03+ code for a system ("C1C" on GPS = L1).

@@ -152,6 +152,10 @@ class NavFileParser {
       ReadBodyV2V3();
     }
     if (!reader_->error().empty()) Message(reader_->error());
+    // The header's coefficients, else the file's first RINEX 4 ION record,
+    // unless an earlier file gave better ones (IonoSource order).
+    SetIono(header_gps_, record_gps_, &nav_->gps_iono, &nav_->gps_iono_source, &nav_->gps_iono_file);
+    SetIono(header_bds_, record_bds_, &nav_->bds_iono, &nav_->bds_iono_source, &nav_->bds_iono_file);
     return Status::Ok();
   }
 
@@ -182,6 +186,16 @@ class NavFileParser {
     Message(Where(line_number, what));
   }
 
+  // A RINEX 4 ION record: GPS LNAV and BeiDou D1/D2 Klobuchar coefficients
+  // (the first of each in time is kept), other messages counted as unsupported.
+  struct IonRecord {
+    KlobucharCoefficients coeffs;
+    GpsTime time;  // transmission time of the message
+  };
+  void ParseIonRecord(char system, const std::string& message_type, int record_line);
+  void SetIono(const KlobucharCoefficients& header, const IonRecord& record, KlobucharCoefficients* coeffs,
+               IonoSource* source, std::string* file) const;
+
   Status ReadHeader();
   void ParseIonoLine(const std::string& line, size_t first_col, KlobucharCoefficients* coeffs, bool alpha,
                      bool* seen);
@@ -204,7 +218,63 @@ class NavFileParser {
   RecordLines lines_;
   std::array<double, kMaxValues> values_{};
   std::array<bool, kMaxValues> present_{};  // false: blank field
+  KlobucharCoefficients header_gps_, header_bds_;
+  IonRecord record_gps_, record_bds_;
 };
+
+int IonoRank(IonoSource source) {
+  switch (source) {
+    case IonoSource::kHeader:
+    case IonoSource::kOtherNavFile: return 3;
+    case IonoSource::kRinex4IonRecord: return 2;
+    case IonoSource::kDefaultKlobuchar: return 1;
+    case IonoSource::kNone: break;
+  }
+  return 0;
+}
+
+void NavFileParser::SetIono(const KlobucharCoefficients& header, const IonRecord& record,
+                            KlobucharCoefficients* coeffs, IonoSource* source, std::string* file) const {
+  const IonoSource mine = header.valid          ? IonoSource::kHeader
+                          : record.coeffs.valid ? IonoSource::kRinex4IonRecord
+                                                : IonoSource::kNone;
+  if (IonoRank(mine) <= IonoRank(*source)) return;
+  *coeffs = header.valid ? header : record.coeffs;
+  *source = mine;
+  *file = reader_->path();
+}
+
+void NavFileParser::ParseIonRecord(char system, const std::string& message_type, int record_line) {
+  const bool gps = system == 'G' && message_type == "LNAV";
+  const bool bds = system == 'C' && message_type == "D1D2";
+  if (!gps && !bds) {  // Galileo NeQuick, QZSS, IRNSS, CNAV/CNVX, BDGIM
+    ++stats_->unsupported_records;
+    return;
+  }
+  if (lines_.size() == 0) {
+    SkipRecord(record_line, "expected the lines of the ION record, found none (truncated record)");
+    return;
+  }
+  // 4X, epoch (yyyy mm dd hh mm ss), alpha0-2 (3D19.12); alpha3, beta0-2; beta3.
+  CalendarTime epoch;
+  if (!ParseEpoch(lines_.text[0], false, &epoch)) {
+    SkipRecord(lines_.number[0], "expected an epoch 'yyyy mm dd hh mm ss' in columns 5-23, found " +
+                                     QuoteField(Column(lines_.text[0], 4, 19)));
+    return;
+  }
+  if (!ReadValues(3, {0, 1, 2, 3, 4, 5, 6, 7}, "ION")) return;
+  IonRecord r;
+  for (int k = 0; k < 4; ++k) {
+    r.coeffs.alpha[k] = values_[k];
+    r.coeffs.beta[k] = values_[4 + k];
+  }
+  r.coeffs.valid = true;
+  // BeiDou messages are tagged in BDT.
+  r.time = GpsTime::FromCalendar(epoch) + (bds ? kBdtSecondsOffset : 0.0);
+  ++stats_->ion_records;
+  IonRecord& kept = gps ? record_gps_ : record_bds_;
+  if (!kept.coeffs.valid || r.time < kept.time) kept = r;
+}
 
 Status NavFileParser::ReadHeader() {
   std::string line;
@@ -264,11 +334,11 @@ Status NavFileParser::ReadHeader() {
     if (label == "END OF HEADER" || (label.empty() && TrimField(line) == "END OF HEADER")) {
       if (gps_seen[0] && gps_seen[1]) {
         gps.valid = true;
-        nav_->gps_iono = gps;
+        header_gps_ = gps;
       }
       if (bds_seen[0] && bds_seen[1]) {
         bds.valid = true;
-        nav_->bds_iono = bds;
+        header_bds_ = bds;
       }
       if (leap_seconds >= 0) nav_->leap_seconds = leap_seconds;
       return Status::Ok();
@@ -379,7 +449,11 @@ void NavFileParser::ReadBodyV4() {
       }
       if (!IsBlank(line)) lines_.Add(line, reader_->line_number());
     }
-    if (record_type == "STO" || record_type == "EOP" || record_type == "ION") {
+    if (record_type == "ION") {
+      ParseIonRecord(sat_text.empty() ? ' ' : sat_text[0], message_type, record_line);
+      continue;
+    }
+    if (record_type == "STO" || record_type == "EOP") {
       ++stats_->unsupported_records;
       continue;
     }
@@ -670,10 +744,43 @@ Status ReadRinexNav(const std::string& path, NavData* nav, RinexNavStats* stats)
 }
 
 Result<NavData> ReadRinexNavFiles(const std::vector<std::string>& paths, RinexNavStats* stats) {
+  RinexNavStats local_stats;
+  RinexNavStats* s = stats != nullptr ? stats : &local_stats;
   NavData nav;
   for (const std::string& path : paths) {
-    const Status status = ReadRinexNav(path, &nav, stats);
+    const Status status = ReadRinexNav(path, &nav, s);
     if (!status.ok()) return status;
+  }
+  if (paths.empty()) return nav;
+  const auto message = [s](const std::string& text) {
+    if (s->messages.size() < RinexNavStats::kMaxMessages) s->messages.push_back(text);
+  };
+  // The GPS coefficients serve every system but BeiDou (when BDSA/BDSB are
+  // given): the fallback order of IonoSource, each step logged.
+  const std::string& first = paths.front();
+  const std::string none_in_header =
+      first + ": no GPS ionosphere coefficients in the header (ION ALPHA/ION BETA or IONOSPHERIC CORR GPSA/GPSB)";
+  if (nav.gps_iono_source == IonoSource::kHeader && nav.gps_iono_file != first) {
+    nav.gps_iono_source = IonoSource::kOtherNavFile;
+    s->iono_fallback_steps = 1;
+    message(none_in_header + "; using those of the header of " + nav.gps_iono_file);
+  } else if (nav.gps_iono_source == IonoSource::kRinex4IonRecord) {
+    s->iono_fallback_steps = 2;
+    message(none_in_header + (paths.size() > 1 ? " nor in the other navigation files" : "") +
+            "; using the first GPS LNAV ION record of " + nav.gps_iono_file);
+  } else if (!nav.gps_iono.valid) {
+    s->iono_fallback_steps = 3;
+    std::string files = first;
+    for (size_t i = 1; i < paths.size(); ++i) files += ", " + paths[i];
+    message(files + ": no GPS ionosphere coefficients (no header ION ALPHA/ION BETA or IONOSPHERIC CORR "
+                    "GPSA/GPSB, no RINEX 4 ION record); using RTKLIB's default Klobuchar coefficients "
+                    "(ion_default of 2004/1/1), the ionosphere correction may be poor");
+    nav.gps_iono = DefaultKlobuchar();
+    nav.gps_iono_source = IonoSource::kDefaultKlobuchar;
+    nav.gps_iono_file.clear();
+  }
+  if (nav.bds_iono_source == IonoSource::kHeader && nav.bds_iono_file != first) {
+    nav.bds_iono_source = IonoSource::kOtherNavFile;
   }
   return nav;
 }

@@ -241,6 +241,7 @@ struct RinexObsReader::Impl {
   char blank_system = 'G';  // system of a blank RINEX 2 satellite letter
   TimeSystem time_system = TimeSystem::kGps;
   std::array<std::vector<Signal>, kNumSystems> signals;
+  std::array<std::vector<Signal>, kNumSystems> second_signals;  // pseudorange and C/N0 only
   // Divisor per observation column from SYS / SCALE FACTOR (empty: all 1).
   std::array<std::vector<double>, kNumSystems> scale;
   int v2_lines_per_sat = 1;
@@ -561,6 +562,31 @@ void RinexObsReader::Impl::BuildSignals(const RinexObsHeader& header) {
       return (column >= 0 && column < static_cast<int>(scale[s].size())) ? scale[s][column] : 1.0;
     };
     signals[s].clear();
+    second_signals[s].clear();
+    // Second-frequency codes: the pseudorange and its C/N0.
+    for (const std::string& code : priority.second[s]) {
+      if (code.size() != 3 || code[0] != 'C') continue;
+      Signal sig;
+      sig.code = code;
+      sig.band = BandOfCode(system, code);
+      sig.pseudorange = find([&](size_t i) { return norm[i] == code; });
+      if (sig.pseudorange < 0 || sig.band == Band::kUnknown) continue;
+      if (major == 2) {
+        const char band = raw[sig.pseudorange][1];
+        sig.cn0 = find([&](size_t i) { return raw[i].size() == 2 && raw[i][0] == 'S' && raw[i][1] == band; });
+      } else {
+        // Same band and attribute, else any C/N0 of the band.
+        sig.cn0 = find([&](size_t k) {
+          return norm[k].size() == 3 && norm[k][0] == 'S' && norm[k][1] == code[1] && norm[k][2] == code[2];
+        });
+        if (sig.cn0 < 0) {
+          sig.cn0 = find([&](size_t k) { return norm[k].size() == 3 && norm[k][0] == 'S' && norm[k][1] == code[1]; });
+        }
+      }
+      sig.pseudorange_scale = divisor(sig.pseudorange);
+      sig.cn0_scale = divisor(sig.cn0);
+      second_signals[s].push_back(std::move(sig));
+    }
     for (const std::string& code : priority.codes[s]) {
       if (code.size() != 3 || code[0] != 'C') continue;
       Signal sig;
@@ -706,6 +732,21 @@ bool RinexObsReader::Impl::AddSatellite(SatId sat, const Fields& fields, ObsEpoc
     if (sig.cn0 >= 0) {
       text = fields(sig.cn0).substr(0, kValueWidth);
       if (!Value(text, sig.cn0_scale, &obs.cn0_dbhz)) return field_error(sig.cn0, text);
+    }
+    for (const Signal& second : second_signals[static_cast<int>(sat.system())]) {
+      if (second.band == sig.band) continue;
+      text = fields(second.pseudorange).substr(0, kValueWidth);
+      double p2 = kMissing;
+      if (!Value(text, second.pseudorange_scale, &p2)) return field_error(second.pseudorange, text);
+      if (!HasValue(p2)) continue;
+      obs.code2 = second.code;
+      obs.band2 = second.band;
+      obs.pseudorange2_m = p2;
+      if (second.cn0 >= 0) {
+        text = fields(second.cn0).substr(0, kValueWidth);
+        if (!Value(text, second.cn0_scale, &obs.cn0_2_dbhz)) return field_error(second.cn0, text);
+      }
+      break;
     }
     epoch->sats.push_back(std::move(obs));
     return true;

@@ -46,17 +46,32 @@ bool Weighted(SnapshotMode mode) { return mode == SnapshotMode::kWlsEsf || mode 
 
 double SnapshotSolver::Variance(const Measurement& m) const {
   if (!Weighted(options_.mode)) return options_.equal_sigma_m * options_.equal_sigma_m;
+  // A dual-frequency ionosphere adds the noise of the second code
+  // (docs/weighting.md, "Dual frequency").
+  const bool dual = m.iono_from_dual && m.frequency2_hz > 0.0;
+  const double gamma = dual ? (m.frequency_hz / m.frequency2_hz) * (m.frequency_hz / m.frequency2_hz) : 0.0;
   switch (options_.weighting) {
-    case WeightingModel::kPaper:
-      return options_.paper.sigma0_m * options_.paper.sigma0_m *
-                 PaperVarianceFactor(m.azel.elevation_rad, m.cn0_dbhz, options_.paper) +
-             (options_.paper.broadcast_errors ? BroadcastModelVariance(m.sat.system(), m.azel.elevation_rad,
-                                                                       m.sat_state.ura_m, m.iono_m, options_.rtklib)
-                                              : 0.0);
+    case WeightingModel::kPaper: {
+      const double s0 = options_.paper.sigma0_m * options_.paper.sigma0_m;
+      double var = s0 * PaperVarianceFactor(m.azel.elevation_rad, m.cn0_dbhz, options_.paper);
+      if (dual) {
+        const double cn0_2 = HasValue(m.cn0_2_dbhz) ? m.cn0_2_dbhz : m.cn0_dbhz;
+        const double var2 = s0 * PaperVarianceFactor(m.azel.elevation_rad, cn0_2, options_.paper);
+        var = DualFrequencyCodeVariance(var, var2, gamma, m.iono_dual_noise);
+      }
+      if (options_.paper.broadcast_errors) {
+        var += BroadcastModelVariance(m.sat.system(), m.azel.elevation_rad, m.sat_state.ura_m, m.iono_m,
+                                      options_.rtklib, dual);
+      }
+      return var;
+    }
     case WeightingModel::kRtklib:
-      return RtklibVariance(m.sat.system(), m.azel.elevation_rad, m.sat_state.ura_m, m.iono_m, options_.rtklib);
-    case WeightingModel::kEqual:
-      break;
+      return RtklibVariance(m.sat.system(), m.azel.elevation_rad, m.sat_state.ura_m, m.iono_m, options_.rtklib,
+                            dual, m.iono_dual_noise);
+    case WeightingModel::kEqual: {
+      const double var = options_.equal_sigma_m * options_.equal_sigma_m;
+      return dual ? DualFrequencyCodeVariance(var, var, gamma, m.iono_dual_noise) : var;
+    }
   }
   return options_.equal_sigma_m * options_.equal_sigma_m;
 }

@@ -52,22 +52,29 @@ double RtklibUraValue(double ura_m) {
   return 6144.0;
 }
 
+double DualFrequencyCodeVariance(double v1, double v2, double gamma, double w) {
+  const double k = 1.0 / (gamma - 1.0);
+  return v1 + w * ((v1 + v2) * k * k + 2.0 * v1 * k);
+}
+
 double BroadcastModelVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                              const RtklibWeightingOptions& o) {
+                              const RtklibWeightingOptions& o, bool dual_frequency) {
   const double sin_el = std::sin(std::max(elevation_rad, 1e-3));
   const double ura = system == GnssSystem::kGlonass ? o.err_glonass_eph_m : RtklibUraValue(ura_m);
-  const double var_iono = (o.err_iono_ratio * iono_m) * (o.err_iono_ratio * iono_m);
+  const double var_iono = dual_frequency ? 0.0 : (o.err_iono_ratio * iono_m) * (o.err_iono_ratio * iono_m);
+  const double var_cbias = dual_frequency ? 0.0 : o.err_code_bias_m * o.err_code_bias_m;
   const double var_tropo = std::pow(o.err_tropo_m / (sin_el + 0.1), 2.0);
-  return ura * ura + o.err_code_bias_m * o.err_code_bias_m + var_iono + var_tropo;
+  return ura * ura + var_cbias + var_iono + var_tropo;
 }
 
 double RtklibVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                      const RtklibWeightingOptions& o) {
+                      const RtklibWeightingOptions& o, bool dual_frequency, double dual_noise) {
   const double fact = system == GnssSystem::kGlonass ? 1.5 : (system == GnssSystem::kSbas ? 3.0 : 1.0);
   const double sin_el = std::sin(std::max(elevation_rad, 1e-3));
   const double var_meas = fact * fact * o.eratio * o.eratio *
                           (o.err_phase_m * o.err_phase_m + o.err_phase_el_m * o.err_phase_el_m / sin_el);
-  return var_meas + BroadcastModelVariance(system, elevation_rad, ura_m, iono_m, o);
+  const double noise_factor = dual_frequency ? 1.0 + 8.0 * dual_noise : 1.0;
+  return noise_factor * var_meas + BroadcastModelVariance(system, elevation_rad, ura_m, iono_m, o, dual_frequency);
 }
 
 }  // namespace skygraph

@@ -46,6 +46,15 @@ struct RtklibWeightingOptions {
   double err_glonass_eph_m = 5.0;  // ERR_EPH_GLO (no URA in GLONASS messages)
 };
 
+// Variance (m^2) of the code corrected by a dual-frequency ionosphere
+// estimate, P1 - I with I = w-smoothed (P2 - P1) / (gamma - 1), from the
+// variances v1, v2 of the two codes, gamma = (f1 / f2)^2 and the fraction w
+// of the single-epoch noise variance left in I (1: no smoothing):
+//   var = v1 + w ((v1 + v2) / (gamma - 1)^2 + 2 v1 / (gamma - 1))
+// w = 1 is the ionosphere-free combination, (gamma^2 v1 + v2) / (gamma - 1)^2
+// (GPS L1/L2 with v1 = v2: 8.87 v1).
+double DualFrequencyCodeVariance(double v1_m2, double v2_m2, double gamma, double w);
+
 // The URA value RTKLIB uses for a URA/SISA given in metres: the next entry
 // of the URA index table (2.4, 3.4, 4.85, ... m), 6144 m when unknown.
 double RtklibUraValue(double ura_m);
@@ -53,11 +62,17 @@ double RtklibUraValue(double ura_m);
 // clock (URA / SISA; GLONASS a fixed value), code bias, the Klobuchar
 // residual (a fraction of the correction) and the Saastamoinen residual.
 // RTKLIB adds it to its measurement variance; the paper weighting adds it
-// to sigma0^2 W when PaperWeightingOptions::broadcast_errors is set.
+// to sigma0^2 W when PaperWeightingOptions::broadcast_errors is set. With a
+// dual-frequency ionosphere (dual_frequency) the code-bias and Klobuchar
+// terms are left out, as RTKLIB 2.4.3 b34 does for its dual-freq option
+// (pntpos.c prange and ionocorr).
 double BroadcastModelVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                              const RtklibWeightingOptions& options);
-// RTKLIB's variance of a pseudorange (m^2).
+                              const RtklibWeightingOptions& options, bool dual_frequency = false);
+// RTKLIB's variance of a pseudorange (m^2). With a dual-frequency
+// ionosphere its measurement-noise term is multiplied by 1 + 8 w, w the
+// fraction of the single-epoch ionosphere noise left (dual_noise): RTKLIB's
+// 3^2 of varerr for the ionosphere-free combination (w = 1).
 double RtklibVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                      const RtklibWeightingOptions& options);
+                      const RtklibWeightingOptions& options, bool dual_frequency = false, double dual_noise = 1.0);
 
 }  // namespace skygraph

@@ -1,8 +1,12 @@
 // UpdateGeometry: Sagnac-rotated geometry, angles and atmosphere at the
 // receiver, and the reuse of the atmosphere over the last iterations.
+// BuildMeasurementSet with two codes: the ionosphere-free combination and
+// its group delays per system; the smoothing of the dual-frequency delay.
 #include "core/measurement.h"
 
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "core/constants.h"
 #include "test/support/synthetic_sky.h"
@@ -77,6 +81,273 @@ TEST(UpdateGeometry, AtmosphereIsReusedOnlyOverTheLastCentimetre) {
   EXPECT_FALSE(origin.atmosphere_at_ecef_m.allFinite());
   UpdateGeometry(rx, nav, options, &origin);
   EXPECT_NEAR(origin.meas[0].tropo_m, tropo0, 1e-12);
+}
+
+// A MEO orbit (G01 of hksc1180.19n) for any satellite, toe = toc = t.
+KeplerEphemeris Orbit(SatId sat, GpsTime t) {
+  KeplerEphemeris eph;
+  eph.sat = sat;
+  eph.toc = eph.toe = eph.ttr = t;
+  eph.toe_sow_s = t.tow_s();
+  eph.week = t.week();
+  eph.m0_rad = 2.214944693794;
+  eph.e = 8.707020082511e-03;
+  eph.sqrt_a_sqrtm = 5.153657373428e+03;
+  eph.omega0_rad = -2.355786246810;
+  eph.i0_rad = 9.752761803733e-01;
+  eph.omega_rad = 6.931059621197e-01;
+  eph.omega_dot_radps = -8.031048714940e-09;
+  eph.ura_m = 2.0;
+  // The mean anomaly that puts the satellite highest above Hong Kong.
+  const Llh rx = EcefToLlh(HongKongEcef());
+  double best = -1.0;
+  for (double m0 = 0.0; m0 < 2.0 * kPi; m0 += 0.05) {
+    KeplerEphemeris e = eph;
+    e.m0_rad = m0;
+    const double el =
+        AzElFromEnu(RotationEnuFromEcef(rx) * (ComputeKeplerState(e, t).pos_ecef_m - HongKongEcef())).elevation_rad;
+    if (el > best) {
+      best = el;
+      eph.m0_rad = m0;
+    }
+  }
+  return eph;
+}
+
+struct DualCase {
+  const char* name;
+  SatId sat;
+  Band band1, band2;
+  std::array<double, 2> tgd_s;
+  int data_source;
+  GroupDelayModel model;
+  // Group delay of the combination in units of the first-band delay terms:
+  // expected = IF - c * expected_gd_s(tgd, gamma).
+  double (*expected_gd_s)(const std::array<double, 2>& tgd, double gamma);
+};
+
+double Gamma(double f1, double f2) { return (f1 / f2) * (f1 / f2); }
+
+// P1, P2 of one satellite through BuildMeasurementSet and UpdateGeometry
+// (no troposphere): CorrectedPseudorange - c dts, the corrected code.
+double CorrectedCode(const KeplerEphemeris& eph, Band band1, Band band2, double p1, double p2, IonoModel iono,
+                     GroupDelayModel model, Measurement* out = nullptr) {
+  NavData nav;
+  if (eph.sat.system() == GnssSystem::kGlonass) {
+    GlonassEphemeris g;
+    g.sat = eph.sat;
+    g.toe = g.tof = eph.toe;
+    g.pos_m = Eigen::Vector3d(1.0e7, 2.0e7, 1.2e7);
+    g.vel_mps = Eigen::Vector3d(1000.0, -500.0, 2000.0);
+    g.freq_num = -4;
+    nav.Add(g);
+  } else {
+    nav.Add(eph);
+  }
+  nav.Finalize();
+  ObsEpoch epoch;
+  epoch.time = eph.toe + 30.0;
+  SatObservation o;
+  o.sat = eph.sat;
+  o.band = band1;
+  o.code = "C1C";
+  o.pseudorange_m = p1;
+  o.band2 = band2;
+  o.code2 = "C2W";
+  o.pseudorange2_m = p2;
+  epoch.sats.push_back(o);
+  MeasurementOptions mo;
+  mo.iono = iono;
+  mo.troposphere = false;
+  mo.group_delay = model;
+  mo.ephemeris.max_age_glonass_s = 3600.0;
+  MeasurementSet set = BuildMeasurementSet(epoch, nav, mo);
+  EXPECT_EQ(set.meas.size(), 1u);
+  UpdateGeometry(HongKongEcef(), NavWithIono(), mo, &set);
+  if (out != nullptr) *out = set.meas[0];
+  return set.meas[0].CorrectedPseudorange() - set.meas[0].sat_clock_m;
+}
+
+TEST(DualFrequency, IonosphereFreeCodeAndGroupDelaysPerSystem) {
+  const GpsTime t(2050, 561600.0);
+  const double p1 = 22000000.0, p2 = 22000004.2;
+  const DualCase cases[] = {
+      // GPS L1/L2: the broadcast clock refers to this combination; TGD cancels (IS-GPS-200).
+      {"GPS L1/L2",
+       SatId(GnssSystem::kGps, 1),
+       Band::kL1,
+       Band::kL2,
+       {5.6e-9, 0.0},
+       0,
+       GroupDelayModel::kIcd,
+       [](const std::array<double, 2>&, double) { return 0.0; }},
+      // GPS L1/L5 without ISCs: TGD stays (IS-GPS-705).
+      {"GPS L1/L5",
+       SatId(GnssSystem::kGps, 1),
+       Band::kL1,
+       Band::kL5,
+       {5.6e-9, 0.0},
+       0,
+       GroupDelayModel::kIcd,
+       [](const std::array<double, 2>& tgd, double) { return tgd[0]; }},
+      // Galileo I/NAV clock (E1/E5b): E1/E5b is free of BGDs, E1/E5a keeps BGD_b - BGD_a.
+      {"Galileo I/NAV E1/E5b",
+       SatId(GnssSystem::kGalileo, 11),
+       Band::kL1,
+       Band::kE5b,
+       {2.1e-9, 2.5e-9},
+       kGalInavE1B | kGalInavE5b,
+       GroupDelayModel::kIcd,
+       [](const std::array<double, 2>&, double) { return 0.0; }},
+      {"Galileo I/NAV E1/E5a",
+       SatId(GnssSystem::kGalileo, 11),
+       Band::kL1,
+       Band::kL5,
+       {2.1e-9, 2.5e-9},
+       kGalInavE1B | kGalInavE5b,
+       GroupDelayModel::kIcd,
+       [](const std::array<double, 2>& tgd, double) { return tgd[1] - tgd[0]; }},
+      // F/NAV clock (E1/E5a): that combination is free of BGDs...
+      {"Galileo F/NAV E1/E5a",
+       SatId(GnssSystem::kGalileo, 11),
+       Band::kL1,
+       Band::kL5,
+       {2.1e-9, 2.5e-9},
+       kGalFnavE5a,
+       GroupDelayModel::kIcd,
+       [](const std::array<double, 2>&, double) { return 0.0; }},
+      // ...unless the message is taken as I/NAV, as RTKLIB 2.4.3 does.
+      {"Galileo F/NAV E1/E5a rtklib243",
+       SatId(GnssSystem::kGalileo, 11),
+       Band::kL1,
+       Band::kL5,
+       {2.1e-9, 2.5e-9},
+       kGalFnavE5a,
+       GroupDelayModel::kRtklib243,
+       [](const std::array<double, 2>& tgd, double) { return tgd[1] - tgd[0]; }},
+      // BeiDou: the clock refers to B3I; TGD1 is B1I's delay, TGD2 B2I's.
+      {"BeiDou B1I/B3I",
+       SatId(GnssSystem::kBeidou, 21),
+       Band::kB1I,
+       Band::kB3I,
+       {1.42e-8, -1.04e-8},
+       0,
+       GroupDelayModel::kIcd,
+       [](const std::array<double, 2>& tgd, double g) { return g * tgd[0] / (g - 1.0); }},
+      {"BeiDou B1I/B2I",
+       SatId(GnssSystem::kBeidou, 21),
+       Band::kB1I,
+       Band::kB2I,
+       {1.42e-8, -1.04e-8},
+       0,
+       GroupDelayModel::kIcd,
+       [](const std::array<double, 2>& tgd, double g) { return (g * tgd[0] - tgd[1]) / (g - 1.0); }},
+  };
+  for (const DualCase& c : cases) {
+    KeplerEphemeris eph = Orbit(c.sat, t);
+    eph.tgd_s = c.tgd_s;
+    eph.data_source = c.data_source;
+    const double g = Gamma(BandFrequencyHz(c.band1), BandFrequencyHz(c.band2));
+    const double iono_free = (g * p1 - p2) / (g - 1.0);
+    Measurement m;
+    const double corrected = CorrectedCode(eph, c.band1, c.band2, p1, p2, IonoModel::kIonoFree, c.model, &m);
+    EXPECT_NEAR(corrected, iono_free - kSpeedOfLight_mps * c.expected_gd_s(c.tgd_s, g), 1e-6) << c.name;
+    EXPECT_TRUE(m.iono_from_dual) << c.name;
+    EXPECT_DOUBLE_EQ(m.iono_m, m.iono_dual_m) << c.name;
+    EXPECT_GT(m.iono_m, 1.0) << c.name;  // 4.2 m of code difference is mostly ionosphere
+    // Single frequency: the first band's own delay.
+    Measurement single;
+    CorrectedCode(eph, c.band1, c.band2, p1, p2, IonoModel::kNone, c.model, &single);
+    EXPECT_FALSE(single.iono_from_dual);
+    EXPECT_EQ(single.iono_m, 0.0);
+    EXPECT_NEAR(single.group_delay_m, m.group_delay_m, 1e-12) << c.name;
+  }
+  // GLONASS G1/G2 of channel -4: f1/f2 = 9/7 for every channel, no group delay.
+  KeplerEphemeris glo;
+  glo.sat = SatId(GnssSystem::kGlonass, 7);
+  glo.toe = t;
+  Measurement m;
+  const double corrected =
+      CorrectedCode(glo, Band::kG1, Band::kG2, p1, p2, IonoModel::kIonoFree, GroupDelayModel::kIcd, &m);
+  EXPECT_DOUBLE_EQ(m.frequency_hz, kFreqG1_hz - 4 * kFreqG1Step_hz);
+  EXPECT_DOUBLE_EQ(m.frequency2_hz, kFreqG2_hz - 4 * kFreqG2Step_hz);
+  const double g = (9.0 / 7.0) * (9.0 / 7.0);
+  EXPECT_NEAR(corrected, (g * p1 - p2) / (g - 1.0), 1e-6);
+}
+
+TEST(DualFrequency, IonoFreeRejectsSingleFrequencyAutoUsesKlobuchar) {
+  const GpsTime t(2050, 561600.0);
+  const KeplerEphemeris eph = Orbit(SatId(GnssSystem::kGps, 1), t);
+  Measurement m;
+  CorrectedCode(eph, Band::kL1, Band::kUnknown, 22000000.0, kMissing, IonoModel::kIonoFree, GroupDelayModel::kIcd, &m);
+  EXPECT_EQ(m.unavailable, Rejection::kNoSecondFrequency);
+  EXPECT_STREQ(RejectionName(m.unavailable), "no_second_frequency");
+  CorrectedCode(eph, Band::kL1, Band::kUnknown, 22000000.0, kMissing, IonoModel::kAuto, GroupDelayModel::kIcd, &m);
+  EXPECT_TRUE(m.Modelled());
+  EXPECT_FALSE(m.iono_from_dual);
+  Measurement klobuchar;
+  CorrectedCode(eph, Band::kL1, Band::kUnknown, 22000000.0, kMissing, IonoModel::kKlobuchar, GroupDelayModel::kIcd,
+                &klobuchar);
+  EXPECT_GT(klobuchar.iono_m, 0.5);
+  EXPECT_DOUBLE_EQ(m.iono_m, klobuchar.iono_m);
+  IonoModel model;
+  for (const char* name : {"none", "klobuchar", "iono_free", "auto"}) {
+    ASSERT_TRUE(ParseIonoModel(name, &model));
+    EXPECT_STREQ(IonoModelName(model), name);
+  }
+  EXPECT_FALSE(ParseIonoModel("dual", &model));
+}
+
+// A slant delay growing by 1 cm/s: reproduced exactly by the line fit;
+// 1.3 m of white noise (GPS L1/L2 code noise of 0.6 m) on it: once the
+// window is full the smoothed delay is about 1/5 as noisy; a 20 m jump
+// restarts the fit.
+TEST(DualFrequencyIonosphere, KeepsTheTrendRemovesTheNoiseAndRestartsOnJumps) {
+  DualFrequencyIonosphereOptions o;
+  o.window_s = 120.0;
+  for (const double sigma : {0.0, 1.3}) {
+    DualFrequencyIonosphere smoother(o);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    double sum_sq = 0.0, raw_sq = 0.0;
+    int n = 0;
+    double last_noise = 1.0;
+    for (int k = 0; k < 400; ++k) {
+      MeasurementSet set;
+      set.time = GpsTime(2050, 100000.0 + k);
+      Measurement m;
+      m.sat = SatId(GnssSystem::kGps, 5);
+      m.code2 = "C2W";
+      const double truth = 5.0 + 0.01 * k + (k >= 300 ? 20.0 : 0.0);
+      const double e = sigma * noise(rng);
+      m.iono_dual_m = truth + e;
+      set.meas.push_back(m);
+      Measurement other;  // a single-frequency satellite is left alone
+      other.sat = SatId(GnssSystem::kGps, 6);
+      set.meas.push_back(other);
+      smoother.Apply(&set);
+      EXPECT_FALSE(std::isfinite(set.meas[1].iono_dual_m));
+      if (k >= 150 && k < 300) {
+        const double err = set.meas[0].iono_dual_m - truth;
+        if (sigma == 0.0) {
+          EXPECT_NEAR(err, 0.0, 1e-9) << k;
+        }
+        sum_sq += err * err;
+        raw_sq += e * e;
+        ++n;
+        last_noise = set.meas[0].iono_dual_noise;
+      }
+      if (k == 300) {
+        EXPECT_NEAR(set.meas[0].iono_dual_m, truth + e, 1e-9);  // restarted: the raw delay
+      }
+    }
+    EXPECT_EQ(smoother.restarts(), 1);
+    if (sigma > 0.0) {
+      EXPECT_LT(std::sqrt(sum_sq / n), 0.3 * std::sqrt(raw_sq / n));
+    }
+    // Leverage of the end point of a 121-sample line: (4n - 2) / (n (n + 1)) = 0.0327.
+    EXPECT_NEAR(last_noise, (4.0 * 121 - 2.0) / (121.0 * 122.0), 1e-9);
+  }
 }
 
 }  // namespace

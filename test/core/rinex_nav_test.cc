@@ -449,11 +449,25 @@ TEST(RinexNavTest, Rinex4RecordsAndCounts) {
   RinexNavStats stats;
   ASSERT_TRUE(ReadRinexNav(SharedData(rel), &nav, &stats).ok());
   // grep '^>': EPH G LNAV 428, J LNAV 96, E INAV 2943, E FNAV 2897, C D1 893,
-  // C D2 168, R FDMA 1240 are read; the other 11733 of 20398 are CNAV, CNV1,
-  // CNV2, SBAS, IRNSS, STO, EOP, ION.
+  // C D2 168, R FDMA 1240 are read, and ION G LNAV 3, ION C D1D2 15; the
+  // other 11715 of 20398 are CNAV, CNV1, CNV2, SBAS, IRNSS, STO, EOP, other ION.
   EXPECT_EQ(stats.records, 428 + 96 + 2943 + 2897 + 893 + 168 + 1240);
-  EXPECT_EQ(stats.unsupported_records, 20398 - 8665);
+  EXPECT_EQ(stats.ion_records, 3 + 15);
+  EXPECT_EQ(stats.unsupported_records, 20398 - 8665 - 18);
   EXPECT_EQ(stats.records_skipped, 0);
+  // No header coefficients in RINEX 4: the earliest GPS LNAV ION record
+  // (G12 and G21 both at 00:08:54; the first in the file, G12, is kept):
+  //   > ION G12 LNAV
+  //       2023 03 12 00 08 54 3.259629011154e-08 7.450580596924e-09-1.788139343262e-07
+  //        0.000000000000e+00 1.351680000000e+05 0.000000000000e+00-2.621440000000e+05
+  //        1.310720000000e+05
+  EXPECT_EQ(nav.gps_iono_source, IonoSource::kRinex4IonRecord);
+  ExpectGpsIono(nav.gps_iono, {3.259629011154e-08, 7.450580596924e-09, -1.788139343262e-07, 0.0},
+                {1.351680000000e+05, 0.0, -2.621440000000e+05, 1.310720000000e+05});
+  // BeiDou: the earliest D1D2 record, C05 at 00:00:00 BDT.
+  EXPECT_EQ(nav.bds_iono_source, IonoSource::kRinex4IonRecord);
+  ExpectGpsIono(nav.bds_iono, {4.190951585770e-08, 4.395842552185e-07, -2.861022949219e-06, 3.576278686523e-06},
+                {8.396800000000e+04, 9.994240000000e+05, -7.798784000000e+06, 8.323072000000e+06});
   EXPECT_EQ(nav.NumGlonass(), 1240u);
   EXPECT_EQ(nav.leap_seconds, 18);
   // > EPH G01 LNAV
@@ -513,7 +527,7 @@ TEST(RinexNavTest, ParserSamplesKnownCounts) {
       {"georinex/ceda2100.18e", 29, 0, 0},                                 // RINEX 2.12 Galileo
       {"georinex/galileo3.15n", 2, 1, 0},                                  // line 29: ". 000000000000D+00"
       {"georinex/VILL00ESP_R_20181700000_01D_MN.rnx.gz", 1860, 0, 1631},   // C 160 E 961 G 263 R 476, S 1631
-      {"georust_nav/KMS300DNK_R_20221591000_01H_MN.rnx.gz", 199, 0, 164},  // RINEX 4
+      {"georust_nav/KMS300DNK_R_20221591000_01H_MN.rnx.gz", 199, 0, 162},  // RINEX 4 (+ ION G LNAV, C D1D2)
       {"georinex/minimal2.10n", 1, 0, 0},                                  // ".839701388031D-03" fields
       {"georinex/spare_filled_nav3.rnx", 7, 0, 0},                         // "G 1" satellite ids
       {"georinex/blank.10n", 0, 0, 0},
@@ -645,6 +659,86 @@ TEST(RinexNavTest, Rinex4SyntheticTruncatedAndUnsupported) {
   EXPECT_TRUE(StartsWith(stats.messages[0], path + ":19: expected 8 lines")) << stats.messages[0];
   EXPECT_TRUE(StartsWith(stats.messages[1], path + ":23: expected the satellite G03")) << stats.messages[1];
   EXPECT_EQ(nav.NumKepler(), 1u);
+}
+
+// The ionosphere fallback of ReadRinexNavFiles: the first file's header,
+// another file's header, a RINEX 4 ION record, RTKLIB's default; each step
+// past the first is a message naming the files.
+TEST(RinexNavTest, IonosphereFallbackOrder) {
+  const std::string header_v2 =
+      "     2.10           N: GPS NAV DATA                         RINEX VERSION / TYPE\n";
+  const std::string ion_lines =
+      "     .9313E-08   .1490E-07  -.5960E-07  -.1192E-06          ION ALPHA           \n"
+      "     .8806E+05   .4915E+05  -.1311E+06  -.3277E+06          ION BETA            \n";
+  const std::string end = "                                                            END OF HEADER\n";
+  const std::string with = WriteTemp("ion_with.20n", header_v2 + ion_lines + end);
+  const std::string without = WriteTemp("ion_without.20n", header_v2 + end);
+  const std::string v4 = WriteTemp(
+      "ion_v4.rnx",
+      "     4.00           NAVIGATION DATA     M                   RINEX VERSION / TYPE\n" + end +
+          "> ION G21 LNAV\n"
+          "    2023 03 12 23 41 24 2.887099981308e-08 7.450580596924e-09-1.192092895508e-07\n"
+          "     0.000000000000e+00 1.331200000000e+05 0.000000000000e+00-2.621440000000e+05\n"
+          "     1.310720000000e+05\n"
+          "> ION G12 LNAV\n"
+          "    2023 03 12 00 08 54 3.259629011154e-08 7.450580596924e-09-1.788139343262e-07\n"
+          "     0.000000000000e+00 1.351680000000e+05 0.000000000000e+00-2.621440000000e+05\n"
+          "     1.310720000000e+05\n"
+          "> ION E02 IFNV\n"
+          "    2023 03 12 00 11 25 1.607500000000e+02 3.710937500000e-01 9.063720703125e-03\n"
+          "     0.000000000000e+00\n"
+          "> ION G13 LNAV\n"
+          "    2023 03 12 00 09 00 3.259629011154e-08 7.450580596924e-09\n");
+  const std::array<double, 4> alpha = {.9313E-08, .1490E-07, -.5960E-07, -.1192E-06};
+  const std::array<double, 4> beta = {.8806E+05, .4915E+05, -.1311E+06, -.3277E+06};
+
+  RinexNavStats stats;
+  auto nav = ReadRinexNavFiles({with, without}, &stats);
+  ASSERT_TRUE(nav.ok()) << nav.message();
+  EXPECT_EQ(nav->gps_iono_source, IonoSource::kHeader);
+  EXPECT_EQ(nav->gps_iono_file, with);
+  EXPECT_EQ(stats.iono_fallback_steps, 0);
+  EXPECT_TRUE(stats.messages.empty());
+  ExpectGpsIono(nav->gps_iono, alpha, beta);
+
+  stats = RinexNavStats();
+  nav = ReadRinexNavFiles({without, v4, with}, &stats);
+  ASSERT_TRUE(nav.ok()) << nav.message();
+  EXPECT_EQ(nav->gps_iono_source, IonoSource::kOtherNavFile);  // a header beats an ION record
+  EXPECT_EQ(nav->gps_iono_file, with);
+  EXPECT_EQ(stats.iono_fallback_steps, 1);
+  ASSERT_EQ(stats.messages.size(), 2u);  // the truncated G13 ION record, then the fallback
+  EXPECT_TRUE(StartsWith(stats.messages[0], v4 + ":15: expected 3 lines in the ION record")) << stats.messages[0];
+  EXPECT_TRUE(StartsWith(stats.messages[1], without + ": no GPS ionosphere coefficients in the header"))
+      << stats.messages[1];
+  EXPECT_NE(stats.messages[1].find(with), std::string::npos) << stats.messages[1];
+  ExpectGpsIono(nav->gps_iono, alpha, beta);
+
+  stats = RinexNavStats();
+  nav = ReadRinexNavFiles({without, v4}, &stats);
+  ASSERT_TRUE(nav.ok()) << nav.message();
+  EXPECT_EQ(nav->gps_iono_source, IonoSource::kRinex4IonRecord);
+  EXPECT_EQ(stats.iono_fallback_steps, 2);
+  EXPECT_EQ(stats.ion_records, 2);        // G21, G12; E02 (NeQuick) is not Klobuchar
+  EXPECT_EQ(stats.unsupported_records, 1);
+  EXPECT_EQ(stats.records_skipped, 1);    // G13: truncated
+  EXPECT_DOUBLE_EQ(nav->gps_iono.alpha[0], 3.259629011154e-08);  // G12, the earlier of the two
+  EXPECT_NE(stats.messages.back().find("ION record of " + v4), std::string::npos) << stats.messages.back();
+
+  stats = RinexNavStats();
+  nav = ReadRinexNavFiles({without}, &stats);
+  ASSERT_TRUE(nav.ok()) << nav.message();
+  EXPECT_EQ(nav->gps_iono_source, IonoSource::kDefaultKlobuchar);
+  EXPECT_EQ(stats.iono_fallback_steps, 3);
+  ASSERT_EQ(stats.messages.size(), 1u);
+  EXPECT_TRUE(StartsWith(stats.messages[0], without + ": no GPS ionosphere coefficients")) << stats.messages[0];
+  EXPECT_NE(stats.messages[0].find("RTKLIB's default"), std::string::npos);
+  // RTKLIB's ion_default (rtkcmn.c).
+  ExpectGpsIono(nav->gps_iono, {0.1118E-07, -0.7451E-08, -0.5961E-07, 0.1192E-06},
+                {0.1167E+06, -0.2294E+06, -0.1311E+06, 0.1049E+07});
+  EXPECT_STREQ(IonoSourceName(nav->gps_iono_source), "default_klobuchar");
+  EXPECT_EQ(nav->bds_iono_source, IonoSource::kNone);
+  EXPECT_FALSE(nav->bds_iono.valid);
 }
 
 TEST(RinexNavTest, HeaderErrorsNameFileAndLine) {

@@ -324,6 +324,11 @@ TEST(RinexObsReaderTest, Rinex210HongKongSatref) {
   EXPECT_DOUBLE_EQ(g10.pseudorange_m, 21596693.703);
   EXPECT_DOUBLE_EQ(g10.carrier_cycles, 113491417.922);
   EXPECT_FALSE(HasValue(g10.doppler_hz));
+  // Second frequency: C2 (L2C) and P2 on band 2, C5; P2 comes first (RTKLIB's L2 order).
+  EXPECT_EQ(g10.code2, "C2P");
+  EXPECT_EQ(g10.band2, Band::kL2);
+  EXPECT_DOUBLE_EQ(g10.pseudorange2_m, 21596701.480);
+  EXPECT_FALSE(HasValue(g10.cn0_2_dbhz));
   const SatObservation* g32 = FindSat(first, "G32");
   ASSERT_NE(g32, nullptr);
   EXPECT_DOUBLE_EQ(g32->pseudorange_m, 23087067.352);
@@ -407,6 +412,43 @@ TEST(RinexObsReaderTest, Rinex305MgexGzip) {
   EXPECT_DOUBLE_EQ(g02->pseudorange_m, 25847357.745);
   EXPECT_FALSE(HasValue(g02->carrier_cycles));
   EXPECT_DOUBLE_EQ(g02->cn0_dbhz, 22.0);
+  // Second frequencies (default priority): G02 has none; E01 E5a (C5Q);
+  // C05 (BeiDou-2 GEO) no B3I in this epoch, so B2I (C7I); C19 (BeiDou-3,
+  // no B2I signal) B3I (C6I).
+  EXPECT_TRUE(g02->code2.empty());
+  EXPECT_FALSE(HasValue(g02->pseudorange2_m));
+  EXPECT_EQ(e01->code2, "C5Q");
+  EXPECT_EQ(e01->band2, Band::kL5);
+  EXPECT_DOUBLE_EQ(e01->pseudorange2_m, 27616184.819);
+  EXPECT_DOUBLE_EQ(e01->cn0_2_dbhz, 32.5);
+  EXPECT_EQ(c05->code2, "C7I");
+  EXPECT_EQ(c05->band2, Band::kB2I);
+  EXPECT_DOUBLE_EQ(c05->pseudorange2_m, 40715946.882);
+  EXPECT_DOUBLE_EQ(c05->cn0_2_dbhz, 38.0);
+  const SatObservation* c19 = FindSat(first, "C19");
+  ASSERT_NE(c19, nullptr);
+  EXPECT_EQ(c19->code2, "C6I");
+  EXPECT_EQ(c19->band2, Band::kB3I);
+  EXPECT_DOUBLE_EQ(c19->pseudorange2_m, 23804746.558);
+
+  // RTKLIB 2.4.3's second frequencies: E5b for Galileo, B2I for BeiDou
+  // (which the BeiDou-3 satellites do not transmit).
+  ObsCodePriority rtklib;
+  rtklib.second = ObsCodePriority::Rtklib243SecondCodes();
+  auto again = RinexObsReader::Open(SharedData(rel), rtklib);
+  ASSERT_TRUE(again.ok()) << again.message();
+  ASSERT_TRUE(again.value()->Next(&epoch));
+  const SatObservation* e01b = FindSat(epoch, "E01");
+  ASSERT_NE(e01b, nullptr);
+  EXPECT_EQ(e01b->code2, "C7Q");
+  EXPECT_EQ(e01b->band2, Band::kE5b);
+  EXPECT_DOUBLE_EQ(e01b->pseudorange2_m, 27616184.997);
+  EXPECT_DOUBLE_EQ(e01b->cn0_2_dbhz, 40.75);
+  const SatObservation* c05b = FindSat(epoch, "C05");
+  const SatObservation* c19b = FindSat(epoch, "C19");
+  ASSERT_TRUE(c05b != nullptr && c19b != nullptr);
+  EXPECT_EQ(c05b->code2, "C7I");
+  EXPECT_TRUE(c19b->code2.empty());
 }
 
 // ---------------------------------------------------------------------------
@@ -546,6 +588,11 @@ TEST(RinexObsReaderTest, Rinex3AttributeFallbackAndCustomPriority) {
     EXPECT_DOUBLE_EQ(r.epochs[0].sats[0].cn0_dbhz, 44.0);
     EXPECT_EQ(r.epochs[0].sats[1].code, "C1W");  // zero C1C means missing
     EXPECT_DOUBLE_EQ(r.epochs[0].sats[1].pseudorange_m, 22000001.0);
+    // The second frequency: C2W for G01 (no S2 type: no C/N0), none for G02 (field absent).
+    EXPECT_EQ(r.epochs[0].sats[0].code2, "C2W");
+    EXPECT_DOUBLE_EQ(r.epochs[0].sats[0].pseudorange2_m, 21000002.0);
+    EXPECT_FALSE(HasValue(r.epochs[0].sats[0].cn0_2_dbhz));
+    EXPECT_TRUE(r.epochs[0].sats[1].code2.empty());
   }
   {
     ObsCodePriority priority;
@@ -556,8 +603,32 @@ TEST(RinexObsReaderTest, Rinex3AttributeFallbackAndCustomPriority) {
     EXPECT_EQ(r.epochs[0].sats[0].code, "C2W");
     EXPECT_EQ(r.epochs[0].sats[0].band, Band::kL2);
     EXPECT_FALSE(HasValue(r.epochs[0].sats[0].carrier_cycles));  // no L2 in the file
+    EXPECT_TRUE(r.epochs[0].sats[0].code2.empty());  // the second code must be on another band
     EXPECT_EQ(r.stats.satellites_without_code, 1);
   }
+}
+
+TEST(RinexObsReaderTest, GarbledSecondFrequencyCodeSkipsTheEpochWithItsLine) {
+  TempDir dir;
+  std::string s = Version("3.04", 'G');
+  s += H("G    4 C1C S1C C5Q S5Q", "SYS / # / OBS TYPES");
+  s += FirstObs(2021, "GPS");
+  s += H("", "END OF HEADER");
+  s += Epoch3(2021, 6, 1, 0, 0, 0.0, 0, 1);                                    // line 5
+  s += "G01" + F(21000000.0) + F(44.0) + F(21000003.5) + F(41.0) + "\n";
+  s += Epoch3(2021, 6, 1, 0, 0, 1.0, 0, 1);                                    // line 7
+  s += "G01" + F(21000000.0) + F(44.0) + "  2100000x.500  " + F(41.0) + "\n";  // line 8
+  const std::string path = dir.Write("second.rnx", s);
+  const ReadAll r = ReadFile(path);
+  ASSERT_EQ(r.epochs.size(), 1u) << r.open_error << AllMessages(r.stats);
+  EXPECT_EQ(r.epochs[0].sats[0].code2, "C5Q");
+  EXPECT_EQ(r.epochs[0].sats[0].band2, Band::kL5);
+  EXPECT_DOUBLE_EQ(r.epochs[0].sats[0].pseudorange2_m, 21000003.5);
+  EXPECT_DOUBLE_EQ(r.epochs[0].sats[0].cn0_2_dbhz, 41.0);
+  EXPECT_EQ(r.stats.epochs_skipped, 1);
+  ASSERT_EQ(r.stats.messages.size(), 1u);
+  EXPECT_EQ(r.stats.messages[0].rfind(path + ":8: satellite G01: observation 3 is not a number", 0), 0u)
+      << r.stats.messages[0];
 }
 
 TEST(RinexObsReaderTest, TimeSystemsAreConvertedToGpst) {

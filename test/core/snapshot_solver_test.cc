@@ -97,6 +97,24 @@ TEST(SnapshotSolver, WeightIsTheInverseOfTheVarianceFactor) {
                   BroadcastModelVariance(m.sat.system(), m.azel.elevation_rad, m.sat_state.ura_m, m.iono_m,
                                          RtklibWeightingOptions{}),
               1e-9);
+  // A dual-frequency ionosphere adds the second code's eq. (8) variance
+  // (its own C/N0) through the combination; RTKLIB's model takes its 3^2.
+  m.iono_from_dual = true;
+  m.frequency2_hz = kFreqL2_hz;
+  m.cn0_2_dbhz = 30.0;
+  m.iono_dual_noise = 1.0;
+  const double g = (kFreqL1_hz / kFreqL2_hz) * (kFreqL1_hz / kFreqL2_hz);
+  const PaperWeightingOptions paper;
+  EXPECT_NEAR(solver.Variance(m),
+              DualFrequencyCodeVariance(PaperVarianceFactor(m.azel.elevation_rad, 22.0, paper),
+                                        PaperVarianceFactor(m.azel.elevation_rad, 30.0, paper), g, 1.0),
+              1e-9);
+  SnapshotOptions rtklib;
+  rtklib.weighting = WeightingModel::kRtklib;
+  EXPECT_NEAR(SnapshotSolver(rtklib).Variance(m),
+              RtklibVariance(m.sat.system(), m.azel.elevation_rad, m.sat_state.ura_m, m.iono_m,
+                             RtklibWeightingOptions{}, true, 1.0),
+              1e-12);
 }
 
 TEST(SnapshotSolver, TooFewSatellitesIsFlaggedNotNaN) {

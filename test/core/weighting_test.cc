@@ -69,6 +69,31 @@ TEST(BroadcastModelVariance, HandValueAndPartOfRtklib) {
   EXPECT_NEAR(RtklibVariance(GnssSystem::kGps, kPi / 2, 2.0, 4.0, o) - expected, 0.18, 1e-12);
 }
 
+TEST(DualFrequencyWeighting, NoiseAmplificationOfTheIonosphereFreeCode) {
+  // GPS L1/L2: gamma = (154/120)^2; unsmoothed (w = 1) the variance is that
+  // of (gamma P1 - P2) / (gamma - 1): (gamma^2 v1 + v2) / (gamma - 1)^2.
+  const double g = (154.0 / 120.0) * (154.0 / 120.0);
+  EXPECT_NEAR(DualFrequencyCodeVariance(1.0, 1.0, g, 1.0), (g * g + 1.0) / ((g - 1.0) * (g - 1.0)), 1e-12);
+  EXPECT_NEAR(DualFrequencyCodeVariance(1.0, 1.0, g, 1.0), 8.87, 0.01);
+  EXPECT_NEAR(DualFrequencyCodeVariance(2.0, 5.0, g, 1.0), (g * g * 2.0 + 5.0) / ((g - 1.0) * (g - 1.0)), 1e-12);
+  // Fully smoothed ionosphere (w = 0): the first code alone.
+  EXPECT_DOUBLE_EQ(DualFrequencyCodeVariance(2.0, 5.0, g, 0.0), 2.0);
+  EXPECT_GT(DualFrequencyCodeVariance(2.0, 5.0, g, 0.5), DualFrequencyCodeVariance(2.0, 5.0, g, 0.1));
+}
+
+TEST(DualFrequencyWeighting, RtklibIonosphereFree) {
+  // RTKLIB 2.4.3 dual-freq: the measurement term times 3^2, no code-bias and
+  // no Klobuchar term (zenith, URA 2.0 -> 2.4 m).
+  const RtklibWeightingOptions o;
+  const double expected = 9.0 * 0.18 + 5.76 + std::pow(0.3 / 1.1, 2.0);
+  EXPECT_NEAR(RtklibVariance(GnssSystem::kGps, kPi / 2, 2.0, 4.0, o, true, 1.0), expected, 1e-12);
+  EXPECT_NEAR(BroadcastModelVariance(GnssSystem::kGps, kPi / 2, 2.0, 4.0, o, true), 5.76 + std::pow(0.3 / 1.1, 2.0),
+              1e-12);
+  // Smoothed to w = 0.25: 1 + 8 w = 3 on the measurement term.
+  EXPECT_NEAR(RtklibVariance(GnssSystem::kGps, kPi / 2, 2.0, 4.0, o, true, 0.25), 3.0 * 0.18 + 5.76 +
+              std::pow(0.3 / 1.1, 2.0), 1e-12);
+}
+
 TEST(WeightingModel, Names) {
   WeightingModel m;
   EXPECT_TRUE(ParseWeightingModel("rtklib", &m));
