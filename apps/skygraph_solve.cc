@@ -55,6 +55,10 @@ DEFINE_string(iono, "klobuchar",
               "second code are left out) or auto (dual-frequency where a satellite has two codes, smoothed over "
               "--iono_smoothing_s, Klobuchar for the rest)");
 DEFINE_double(iono_smoothing_s, 120.0, "--iono=auto: span of the line fitted to each satellite's dual-frequency delay, s");
+DEFINE_double(iono_min_span_s, 10.0,
+              "--iono=auto: time a satellite's fit must span (and 5 delays) before it calibrates the broadcast model, s");
+DEFINE_bool(iono_calibrate, true,
+            "--iono=auto: scale the broadcast model to the dual-frequency delays (false: each satellite's own delay)");
 DEFINE_string(second_frequency, "default",
               "second code of the dual-frequency ionosphere: default (GPS L2 then L5, GLONASS G2, Galileo E5a then "
               "E5b, BeiDou B3I then B2I) or rtklib243 (L2, G2, E5b, B2I: rnx2rtkp's l1+l2)");
@@ -117,6 +121,8 @@ Result<SolveConfig> ConfigFromFlags() {
     return Result<SolveConfig>::Error("--iono: expected klobuchar, none, iono_free or auto");
   }
   c.measurement.dual_iono.window_s = FLAGS_iono_smoothing_s;
+  c.measurement.dual_iono.min_span_s = FLAGS_iono_min_span_s;
+  c.measurement.dual_iono.calibrate = FLAGS_iono_calibrate;
   if (FLAGS_second_frequency == "rtklib243") c.obs_codes.second = ObsCodePriority::Rtklib243SecondCodes();
   else if (FLAGS_second_frequency != "default") return Result<SolveConfig>::Error("--second_frequency: expected default or rtklib243");
   if (FLAGS_beidou_iono != "bds" && FLAGS_beidou_iono != "gps") {

@@ -292,6 +292,9 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
     }
   }
   Eigen::Vector3d lidar_position = obs.header().approx_position_ecef_m;  // where the skyplot is seen from
+  // Where the broadcast ionosphere is evaluated for --iono=auto's
+  // calibration: the header position, then the first mode's last solution.
+  Eigen::Vector3d iono_position = obs.header().approx_position_ecef_m;
   const SnapshotSolver geometry_solver(SnapshotOptions{});
   std::vector<LosMark> lidar_marks;
 
@@ -341,7 +344,7 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
     if (config.max_epochs > 0 && summary.epochs >= config.max_epochs) break;
     ++summary.epochs;
     MeasurementSet set = BuildMeasurementSet(epoch, nav, config.measurement);
-    if (dual_iono) dual_iono->Apply(&set);
+    if (dual_iono) dual_iono->Apply(&set, nav, config.measurement, iono_position);
     ApplyMarks(config, marks.get(), &set, &summary);
     if (lidar) {
       // Satellite directions from the antenna: any position within a few km
@@ -367,6 +370,9 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
       }
     }
     if (blocked) ScoreEpoch(set, blocked->At(set.time, config.nlos_time_tolerance_s), &summary.nlos);
+    if (dual_iono && !runs.empty() && runs.front()->last_position.norm() > 6.0e6) {
+      iono_position = runs.front()->last_position;
+    }
     for (auto& run : runs) {
       const auto ts = Clock::now();
       if (lidar && run->last_position.norm() > 6.0e6) lidar_position = run->last_position;

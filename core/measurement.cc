@@ -1,9 +1,12 @@
 #include "core/measurement.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "core/constants.h"
 
@@ -86,6 +89,7 @@ std::string DualFrequencyIonosphereOptions::Validate() const {
   if (!(window_s >= 0.0)) return "measurement: dual-frequency ionosphere window_s must be >= 0";
   if (!(max_gap_s > 0.0)) return "measurement: dual-frequency ionosphere max_gap_s must be positive";
   if (!(max_jump_m > 0.0)) return "measurement: dual-frequency ionosphere max_jump_m must be positive";
+  if (!(min_span_s >= 0.0)) return "measurement: dual-frequency ionosphere min_span_s must be >= 0";
   return "";
 }
 
@@ -274,28 +278,38 @@ void UpdateGeometry(const Eigen::Vector3d& rx, const NavData& nav, const Measure
     m.sat_vel_rx_frame_mps = Eigen::Vector3d(ca * v.x() + sa * v.y(), -sa * v.x() + ca * v.y(), v.z());
     m.range_m = (p_rot - rx).norm();
     // The dual-frequency delay does not depend on the receiver position.
-    m.iono_from_dual = (options.iono == IonoModel::kIonoFree || options.iono == IonoModel::kAuto) &&
-                       std::isfinite(m.iono_dual_m);
+    m.iono_from_dual = std::isfinite(m.iono_dual_m) &&
+                       (options.iono == IonoModel::kIonoFree ||
+                        (options.iono == IonoModel::kAuto && !options.dual_iono.calibrate));
     if (!near_surface) {
       m.azel = AzEl{0.0, kPi / 2.0};
-      m.iono_m = m.iono_from_dual ? m.iono_dual_m : 0.0;
+      m.iono_klobuchar_m = 0.0;
+      m.iono_m = std::isfinite(m.iono_dual_m) && options.iono != IonoModel::kKlobuchar &&
+                         options.iono != IonoModel::kNone
+                     ? m.iono_dual_m
+                     : 0.0;
       m.tropo_m = 0.0;
       continue;
     }
     m.azel = AzElFromEnu(r_enu_ecef * (p_rot - rx));
-    if (m.iono_from_dual) m.iono_m = m.iono_dual_m;
     if (reuse_atmosphere) continue;
-    if (!m.iono_from_dual) {
-      m.iono_m = 0.0;
-      if (options.iono == IonoModel::kKlobuchar || options.iono == IonoModel::kAuto) {
-        if (m.sat.system() == GnssSystem::kBeidou && bds_iono) {
-          const double scale = (kFreqB1I_hz / m.frequency_hz) * (kFreqB1I_hz / m.frequency_hz);
-          m.iono_m = scale * KlobucharBdsDelayB1I(nav.bds_iono, set->time, llh, m.azel);
-        } else {
-          const double scale = (kFreqL1_hz / m.frequency_hz) * (kFreqL1_hz / m.frequency_hz);
-          m.iono_m = scale * KlobucharGpsDelayL1(nav.gps_iono, set->time, llh, m.azel);
-        }
+    m.iono_klobuchar_m = 0.0;
+    if (options.iono == IonoModel::kKlobuchar || options.iono == IonoModel::kAuto) {
+      if (m.sat.system() == GnssSystem::kBeidou && bds_iono) {
+        const double scale = (kFreqB1I_hz / m.frequency_hz) * (kFreqB1I_hz / m.frequency_hz);
+        m.iono_klobuchar_m = scale * KlobucharBdsDelayB1I(nav.bds_iono, set->time, llh, m.azel);
+      } else {
+        const double scale = (kFreqL1_hz / m.frequency_hz) * (kFreqL1_hz / m.frequency_hz);
+        m.iono_klobuchar_m = scale * KlobucharGpsDelayL1(nav.gps_iono, set->time, llh, m.azel);
       }
+    }
+    if (m.iono_from_dual) {
+      m.iono_m = m.iono_dual_m;
+    } else if (options.iono == IonoModel::kAuto && options.dual_iono.calibrate) {
+      // The calibrated broadcast model (identity when not calibrated).
+      m.iono_m = m.iono_scale * m.iono_klobuchar_m + m.iono_bias_m;
+    } else {
+      m.iono_m = m.iono_klobuchar_m;
     }
     m.tropo_m = options.troposphere ? SaastamoinenDelay(llh, m.azel.elevation_rad, options.tropo) : 0.0;
   }
@@ -308,8 +322,10 @@ namespace {
 
 // Least-squares line through (t, i) samples, t relative to the epoch (<= 0),
 // evaluated at t = 0; fewer than 3 samples: their mean. leverage: the
-// variance of the value over that of one sample.
-void FitLine(const std::vector<std::pair<double, double>>& samples, double* value, double* leverage) {
+// variance of the value over that of one sample; scatter_m2: the variance
+// of the samples about the line (NaN with fewer than 5).
+void FitLine(const std::vector<std::pair<double, double>>& samples, double* value, double* leverage,
+             double* scatter_m2 = nullptr) {
   const int n = static_cast<int>(samples.size());
   double tm = 0.0, im = 0.0;
   for (const auto& [t, i] : samples) {
@@ -323,18 +339,29 @@ void FitLine(const std::vector<std::pair<double, double>>& samples, double* valu
     stt += (t - tm) * (t - tm);
     sti += (t - tm) * (i - im);
   }
+  if (scatter_m2 != nullptr) *scatter_m2 = kMissing;
   if (n < 3 || !(stt > 0.0)) {
     *value = im;
     *leverage = 1.0 / n;
     return;
   }
-  *value = im - sti / stt * tm;
+  const double slope = sti / stt;
+  *value = im - slope * tm;
   *leverage = 1.0 / n + tm * tm / stt;
+  if (scatter_m2 != nullptr && n >= 5) {
+    double sum_sq = 0.0;
+    for (const auto& [t, i] : samples) {
+      const double r = i - (im + slope * (t - tm));
+      sum_sq += r * r;
+    }
+    *scatter_m2 = sum_sq / (n - 2);
+  }
 }
 
 }  // namespace
 
-void DualFrequencyIonosphere::Apply(MeasurementSet* set) {
+void DualFrequencyIonosphere::Apply(MeasurementSet* set, const NavData& nav, const MeasurementOptions& options,
+                                    const Eigen::Vector3d& approx_ecef) {
   std::vector<std::pair<double, double>> fit;
   for (Measurement& m : set->meas) {
     if (!std::isfinite(m.iono_dual_m)) continue;
@@ -359,7 +386,93 @@ void DualFrequencyIonosphere::Apply(MeasurementSet* set) {
     }
     if (options_.window_s > 0.0) v.push_back(Sample{set->time, m.iono_dual_m});
     fit.emplace_back(0.0, m.iono_dual_m);
-    FitLine(fit, &m.iono_dual_m, &m.iono_dual_noise);
+    double scatter_m2 = kMissing;
+    FitLine(fit, &m.iono_dual_m, &m.iono_dual_noise, &scatter_m2);
+    const bool long_enough = fit.size() >= 5 && -fit.front().first >= options_.min_span_s;
+    m.iono_dual_var_m2 = long_enough ? m.iono_dual_noise * scatter_m2 : kMissing;
+    m.iono_dual_noise = long_enough ? m.iono_dual_noise : 1.0;
+    m.iono_dual_samples = static_cast<int>(fit.size());
+  }
+  if (options_.calibrate) Calibrate(set, nav, options, approx_ecef);
+}
+
+void DualFrequencyIonosphere::Calibrate(MeasurementSet* set, const NavData& nav, const MeasurementOptions& options,
+                                        const Eigen::Vector3d& approx_ecef) {
+  if (!approx_ecef.allFinite()) return;
+  const Llh llh = EcefToLlh(approx_ecef);
+  if (std::abs(llh.height_m) > 1.0e5) return;
+  const Eigen::Matrix3d r_enu_ecef = RotationEnuFromEcef(llh);
+  const bool bds_iono = options.beidou_klobuchar && nav.bds_iono.valid;
+  // Broadcast delays at the approximate position.
+  std::vector<double> k(set->meas.size(), 0.0);
+  std::vector<bool> usable(set->meas.size(), false);
+  for (size_t i = 0; i < set->meas.size(); ++i) {
+    const Measurement& m = set->meas[i];
+    if (!m.Modelled()) continue;
+    const AzEl azel = AzElFromEnu(r_enu_ecef * (m.sat_state.pos_ecef_m - approx_ecef));
+    if (m.sat.system() == GnssSystem::kBeidou && bds_iono) {
+      k[i] = (kFreqB1I_hz / m.frequency_hz) * (kFreqB1I_hz / m.frequency_hz) *
+             KlobucharBdsDelayB1I(nav.bds_iono, set->time, llh, azel);
+    } else {
+      k[i] = (kFreqL1_hz / m.frequency_hz) * (kFreqL1_hz / m.frequency_hz) *
+             KlobucharGpsDelayL1(nav.gps_iono, set->time, llh, azel);
+    }
+    usable[i] = k[i] > 0.0 && std::isfinite(m.iono_dual_m) && std::isfinite(m.iono_dual_var_m2) &&
+                m.iono_dual_var_m2 > 0.0 && azel.elevation_rad >= options_.min_elevation_deg * kDegToRad;
+  }
+  for (int group = 0; group < kNumClockGroups; ++group) {
+    Calibration& c = calibration_[group];
+    int n = 0;
+    for (size_t i = 0; i < set->meas.size(); ++i) n += usable[i] && ClockGroup(set->meas[i].sat.system()) == group;
+    if (!c.active && n < 2) continue;
+    if (!c.active) {
+      // Start: scale 1 +- scale_sigma, the bias unknown (100 m).
+      c.active = true;
+      c.scale = 1.0;
+      c.bias_m = 0.0;
+      c.cov << options_.scale_sigma * options_.scale_sigma, 0.0, 0.0, 1e4;
+    } else {
+      const double dt = std::max(0.0, set->time - c.time);
+      c.cov(0, 0) += options_.scale_psd_per_s * dt;
+      c.cov(1, 1) += options_.bias_psd_m2ps * dt;
+    }
+    c.time = set->time;
+    // Update in information form: each smoothed delay with its variance
+    // times the epochs of its fit (consecutive fits share their data).
+    Eigen::Matrix2d info = c.cov.inverse();
+    Eigen::Vector2d rhs = info * Eigen::Vector2d(c.scale, c.bias_m);
+    for (size_t i = 0; i < set->meas.size(); ++i) {
+      if (!usable[i] || ClockGroup(set->meas[i].sat.system()) != group) continue;
+      const Measurement& m = set->meas[i];
+      const double r_var = m.iono_dual_var_m2 * std::max(1, m.iono_dual_samples);
+      const Eigen::Vector2d h(k[i], 1.0);
+      info += h * h.transpose() / r_var;
+      rhs += h * m.iono_dual_m / r_var;
+    }
+    const Eigen::Matrix2d cov = info.inverse();
+    const Eigen::Vector2d x = cov * rhs;
+    if (!x.allFinite() || !cov.allFinite()) continue;
+    c.cov = cov;
+    c.scale = std::clamp(x[0], 0.0, 10.0);
+    c.bias_m = x[1];
+    // The model's scale is used only when the filter rejects 1 by more than
+    // kScaleSignificance standard deviations; else the bias given a scale of
+    // 1 (the conditional mean), which the group's clock absorbs.
+    double scale = c.scale, bias = c.bias_m;
+    Eigen::Matrix2d used_cov = c.cov;
+    if (std::abs(c.scale - 1.0) < kScaleSignificance * std::sqrt(c.cov(0, 0))) {
+      scale = 1.0;
+      bias = c.bias_m + c.cov(1, 0) / c.cov(0, 0) * (1.0 - c.scale);
+      used_cov << 0.0, 0.0, 0.0, c.cov(1, 1) - c.cov(1, 0) * c.cov(1, 0) / c.cov(0, 0);
+    }
+    for (size_t i = 0; i < set->meas.size(); ++i) {
+      Measurement& m = set->meas[i];
+      if (!m.Modelled() || ClockGroup(m.sat.system()) != group) continue;
+      const Eigen::Vector2d h(k[i], 1.0);
+      m.iono_scale = scale;
+      m.iono_bias_m = bias;
+      m.iono_var_m2 = h.dot(used_cov * h);
+    }
   }
 }
 

@@ -77,7 +77,18 @@ struct Measurement {
   // Variance of iono_dual_m as a fraction of the single-epoch one: 1 for
   // the plain combination, lower after smoothing (the leverage of the fit).
   double iono_dual_noise = 1.0;
-  bool iono_from_dual = false;  // UpdateGeometry: iono_m is iono_dual_m (else Klobuchar or none)
+  // Variance of the smoothed iono_dual_m (m^2): the leverage times the
+  // scatter of the delays about the fitted line; NaN when not smoothed.
+  double iono_dual_var_m2 = kMissing;
+  int iono_dual_samples = 0;  // delays in the smoothing fit
+  bool iono_from_dual = false;     // UpdateGeometry: iono_m is iono_dual_m (iono_free; auto without calibration)
+  double iono_klobuchar_m = 0.0;   // the broadcast model's delay on the tracked band (UpdateGeometry)
+  // --iono=auto with calibration (DualFrequencyIonosphere): the broadcast
+  // model scaled and shifted, iono = iono_scale K + iono_bias_m;
+  // iono_var_m2 is the variance of that delay (NaN: not calibrated).
+  double iono_scale = 1.0;
+  double iono_bias_m = 0.0;
+  double iono_var_m2 = kMissing;
   // Satellite at transmission time (ECEF of that instant, before the Earth
   // rotation during the signal flight).
   GpsTime transmit_time;
@@ -120,9 +131,13 @@ struct MeasurementSet {
 //   iono_free  the dual-frequency code combination (P1 - c T1 - I with the
 //              single-epoch I above); satellites without a second code are
 //              rejected (no_second_frequency), as RTKLIB's dual-freq option;
-//   auto       the dual-frequency delay where a satellite has two codes,
-//              smoothed in time by DualFrequencyIonosphere, Klobuchar for
-//              the others.
+//   auto       the broadcast model calibrated by the dual-frequency codes
+//              (DualFrequencyIonosphere): the two codes' delays, smoothed in
+//              time, scale and shift Klobuchar per clock group (a Kalman
+//              filter over the log), for every satellite of the group, with
+//              or without a second code; the scale only when it departs
+//              significantly from 1. Without calibration: each satellite's
+//              smoothed delay where it has two codes, Klobuchar for the rest.
 enum class IonoModel { kNone, kKlobuchar, kIonoFree, kAuto };
 const char* IonoModelName(IonoModel model);
 bool ParseIonoModel(const std::string& text, IonoModel* model);
@@ -141,8 +156,16 @@ enum class GroupDelayModel { kIcd, kRtklib243 };
 // Smoothing of the dual-frequency ionosphere (--iono=auto).
 struct DualFrequencyIonosphereOptions {
   double window_s = 120.0;  // a line is fitted to each satellite's delays over this past span, s (0: no smoothing)
-  double max_gap_s = 10.0;  // a longer gap in a satellite's delays restarts its fit, s
+  double max_gap_s = 60.0;  // a longer gap in a satellite's delays restarts its fit, s (2 epochs of 30 s data)
   double max_jump_m = 5.0;  // a delay this far from the fit's prediction restarts it (code jump, multipath), m
+  double min_span_s = 10.0; // a fit spanning less time (or of fewer than 5 delays) has no known variance, s
+  // Calibrate the broadcast model to the smoothed delays (below); false:
+  // each dual-frequency satellite's smoothed delay as it is, Klobuchar for the others.
+  bool calibrate = true;
+  double scale_sigma = 0.5;            // prior of the model's scale: 1 +- this (Klobuchar removes about half)
+  double scale_psd_per_s = 1e-5;       // random walk of the scale, 1/s (0.19 in an hour)
+  double bias_psd_m2ps = 1e-4;         // random walk of the receiver's inter-frequency bias, m^2/s
+  double min_elevation_deg = 20.0;     // satellites below this do not calibrate (multipath of both codes), deg
   std::string Validate() const;
 };
 
@@ -175,21 +198,59 @@ inline constexpr double kAtmosphereReuseDistance_m = 0.01;
 void UpdateGeometry(const Eigen::Vector3d& receiver_ecef, const NavData& nav, const MeasurementOptions& options,
                     MeasurementSet* set);
 
-// Causal smoothing of the dual-frequency ionosphere (--iono=auto): for each
-// satellite, a straight line fitted by least squares to its delays
-// iono_dual_m of the last window_s seconds, evaluated at the epoch. The
-// slant delay changes smoothly (a few cm a minute), the code noise of the
-// single-epoch delay (about 2.2 sigma of the L1 code for GPS L1/L2) does not,
-// so the fit keeps the delay and removes most of the noise. iono_dual_noise
-// becomes the fit's leverage at the epoch (its variance over the
-// single-epoch one). A gap longer than max_gap_s, a change of the second
-// code, or a delay more than max_jump_m from the fit restart the satellite.
+// Clock group of a system: QZSS shares the GPS clock (same time scale),
+// every other constellation has its own receiver clock state.
+int ClockGroup(GnssSystem system);
+inline constexpr int kNumClockGroups = 6;  // GPS(+QZSS), GLONASS, Galileo, BeiDou, SBAS, IRNSS
+const char* ClockGroupName(int group);
+
+// The dual-frequency ionosphere of --iono=auto.
+//
+// Smoothing: for each satellite, a straight line fitted by least squares to
+// its delays iono_dual_m of the last window_s seconds, evaluated at the
+// epoch (causal). The slant delay changes smoothly (a few cm a minute), the
+// code noise of the single-epoch delay (about 2.2 sigma of the L1 code for
+// GPS L1/L2) does not, so the fit keeps the delay and removes most of the
+// noise. iono_dual_noise becomes the fit's leverage at the epoch (its
+// variance over the single-epoch one), iono_dual_var_m2 the leverage times
+// the scatter of the delays about the line (known once the fit spans
+// min_span_s and 5 delays). A gap longer than max_gap_s, a change of the
+// second code, or a delay more than max_jump_m from the fit restart the
+// satellite.
+//
+// Calibration (options.calibrate): the smoothed delays of a clock group
+// are, with K_s the broadcast model's delay at the receiver,
+//   I_s = alpha K_s + b + e_s
+// alpha (the model's scale, prior 1 +- scale_sigma, a slow random walk) and
+// b (the receiver's inter-frequency bias between the two codes, common to
+// the group, a slow random walk) are a Kalman filter over the log; each
+// epoch's smoothed delay counts with its variance times the number of
+// epochs in its fit (the fits of consecutive epochs share their data), and
+// only satellites above min_elevation_deg count (multipath of two codes).
+// Every satellite of the group, with or without a second code, gets
+// alpha K + b, alpha only when it departs from 1 by more than
+// kScaleSignificance standard deviations (b then conditioned on alpha = 1;
+// b itself goes into the group's clock). iono_var_m2 is the variance of
+// that delay.
+inline constexpr double kScaleSignificance = 3.0;
 class DualFrequencyIonosphere {
  public:
   explicit DualFrequencyIonosphere(const DualFrequencyIonosphereOptions& options = {});
-  // Smooths iono_dual_m of every measurement of the epoch that has one.
-  void Apply(MeasurementSet* set);
+  // Smooths iono_dual_m of every measurement of the epoch that has one; with
+  // calibration, sets iono_scale, iono_bias_m and iono_var_m2 of every
+  // measurement, the broadcast model evaluated at approx_ecef (the last
+  // solution: the model varies over kilometres).
+  void Apply(MeasurementSet* set, const NavData& nav = NavData(), const MeasurementOptions& options = {},
+             const Eigen::Vector3d& approx_ecef = Eigen::Vector3d::Zero());
   int restarts() const { return restarts_; }  // fits restarted after a jump (not counting gaps or new satellites)
+  // The calibration of a clock group: scale, bias (m) and their standard deviations.
+  struct Calibration {
+    bool active = false;
+    double scale = 1.0, bias_m = 0.0;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    GpsTime time;
+  };
+  const Calibration& calibration(int clock_group) const { return calibration_[clock_group]; }
 
  private:
   struct Sample {
@@ -200,15 +261,13 @@ class DualFrequencyIonosphere {
     std::string code2;
     std::vector<Sample> samples;  // oldest first, within window_s of the last
   };
+  void Calibrate(MeasurementSet* set, const NavData& nav, const MeasurementOptions& options,
+                 const Eigen::Vector3d& approx_ecef);
   DualFrequencyIonosphereOptions options_;
   std::array<Track, kMaxSatIndex> tracks_;
+  std::array<Calibration, kNumClockGroups> calibration_;
   int restarts_ = 0;
 };
 
-// Clock group of a system: QZSS shares the GPS clock (same time scale),
-// every other constellation has its own receiver clock state.
-int ClockGroup(GnssSystem system);
-inline constexpr int kNumClockGroups = 6;  // GPS(+QZSS), GLONASS, Galileo, BeiDou, SBAS, IRNSS
-const char* ClockGroupName(int group);
 
 }  // namespace skygraph

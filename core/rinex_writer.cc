@@ -64,6 +64,16 @@ std::string RinexObsWriterOptions::Validate() const {
     if (signal[s].size() != 2) return "rinex obs writer: signal of system " + std::string(1, SystemLetter(static_cast<GnssSystem>(s))) + " must be two characters (e.g. 1C), is '" + signal[s] + "'";
   }
   if (!any) return "rinex obs writer: no system has a signal";
+  for (int s = 0; s < kNumSystems; ++s) {
+    const std::string& second = second_signal[s];
+    if (second.empty()) continue;
+    const std::string letter(1, SystemLetter(static_cast<GnssSystem>(s)));
+    if (signal[s].empty()) return "rinex obs writer: system " + letter + " has a second signal but no first";
+    if (second.size() != 2 || second[0] == signal[s][0]) {
+      return "rinex obs writer: second signal of system " + letter + " must be two characters on another band, is '" +
+             second + "'";
+    }
+  }
   if (!(interval_s >= 0.0)) return "rinex obs writer: interval_s must be >= 0";
   return "";
 }
@@ -108,8 +118,11 @@ Result<std::unique_ptr<RinexObsWriter>> RinexObsWriter::Open(const std::string& 
     const std::string& sig = options.signal[s];
     if (sig.empty()) continue;
     const char letter = SystemLetter(static_cast<GnssSystem>(s));
-    h += HeaderLine(Fmt("%c  %3d C%s L%s D%s S%s", letter, 4, sig.c_str(), sig.c_str(), sig.c_str(), sig.c_str()),
-                    "SYS / # / OBS TYPES");
+    const std::string& sig2 = options.second_signal[s];
+    std::string types =
+        Fmt("%c  %3d C%s L%s D%s S%s", letter, sig2.empty() ? 4 : 6, sig.c_str(), sig.c_str(), sig.c_str(), sig.c_str());
+    if (!sig2.empty()) types += Fmt(" C%s S%s", sig2.c_str(), sig2.c_str());
+    h += HeaderLine(types, "SYS / # / OBS TYPES");
   }
   h += HeaderLine(Pad("DBHZ", 60), "SIGNAL STRENGTH UNIT");
   if (options.interval_s > 0.0) h += HeaderLine(Fmt("%10.3f", options.interval_s), "INTERVAL");
@@ -148,6 +161,10 @@ void RinexObsWriter::Write(const ObsEpoch& epoch) {
     line += ObsField(s->carrier_cycles, s->lli > 0 ? static_cast<char>('0' + (s->lli % 10)) : ' ', ssi);
     line += ObsField(s->doppler_hz, ' ', ' ');
     line += ObsField(s->cn0_dbhz, ' ', ' ');
+    if (!options_.second_signal[static_cast<int>(s->sat.system())].empty()) {
+      line += ObsField(s->pseudorange2_m, ' ', SsiOf(s->cn0_2_dbhz));
+      line += ObsField(s->cn0_2_dbhz, ' ', ' ');
+    }
     while (!line.empty() && line.back() == ' ') line.pop_back();
     line += "\n";
   }

@@ -1,5 +1,6 @@
 // RINEX 3.04 writers: an observation file (one signal per satellite: code,
-// carrier phase, Doppler and C/N0) and a mixed navigation file (GPS LNAV,
+// carrier phase, Doppler and C/N0, optionally a second code and its C/N0)
+// and a mixed navigation file (GPS LNAV,
 // BeiDou D1/D2, Galileo I/NAV or F/NAV). Fixed-width formats as the RINEX
 // 3.04 document (IGS/RTCM, 2018) specifies, so that core/rinex_obs.h,
 // core/rinex_nav.h and RTKLIB read them back.
@@ -33,6 +34,10 @@ struct RinexObsWriterOptions {
   // C<code> L<code> D<code> S<code> for each enabled system, e.g. "1C" for
   // GPS/Galileo L1/E1 C/A, "2I" for BeiDou B1I. Empty: system not written.
   std::array<std::string, kNumSystems> signal{"1C", "", "1C", "2I", "", "", ""};
+  // Second code per system (dual-frequency ionosphere), e.g. "2L", "5Q",
+  // "6I": C<code> S<code> after the first signal's four types, from
+  // SatObservation::pseudorange2_m and cn0_2_dbhz. Empty: none.
+  std::array<std::string, kNumSystems> second_signal{};
   std::vector<std::string> comments;
   std::string Validate() const;
 };

@@ -50,6 +50,7 @@ double SnapshotSolver::Variance(const Measurement& m) const {
   // (docs/weighting.md, "Dual frequency").
   const bool dual = m.iono_from_dual && m.frequency2_hz > 0.0;
   const double gamma = dual ? (m.frequency_hz / m.frequency2_hz) * (m.frequency_hz / m.frequency2_hz) : 0.0;
+  const double iono_var = std::isfinite(m.iono_var_m2) ? m.iono_var_m2 : -1.0;  // calibrated auto ionosphere
   switch (options_.weighting) {
     case WeightingModel::kPaper: {
       const double s0 = options_.paper.sigma0_m * options_.paper.sigma0_m;
@@ -61,13 +62,13 @@ double SnapshotSolver::Variance(const Measurement& m) const {
       }
       if (options_.paper.broadcast_errors) {
         var += BroadcastModelVariance(m.sat.system(), m.azel.elevation_rad, m.sat_state.ura_m, m.iono_m,
-                                      options_.rtklib, dual);
+                                      options_.rtklib, dual, iono_var);
       }
       return var;
     }
     case WeightingModel::kRtklib:
       return RtklibVariance(m.sat.system(), m.azel.elevation_rad, m.sat_state.ura_m, m.iono_m, options_.rtklib,
-                            dual, m.iono_dual_noise);
+                            dual, m.iono_dual_noise, iono_var);
     case WeightingModel::kEqual: {
       const double var = options_.equal_sigma_m * options_.equal_sigma_m;
       return dual ? DualFrequencyCodeVariance(var, var, gamma, m.iono_dual_noise) : var;

@@ -58,23 +58,27 @@ double DualFrequencyCodeVariance(double v1, double v2, double gamma, double w) {
 }
 
 double BroadcastModelVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                              const RtklibWeightingOptions& o, bool dual_frequency) {
+                              const RtklibWeightingOptions& o, bool dual_frequency, double iono_var_m2) {
   const double sin_el = std::sin(std::max(elevation_rad, 1e-3));
   const double ura = system == GnssSystem::kGlonass ? o.err_glonass_eph_m : RtklibUraValue(ura_m);
-  const double var_iono = dual_frequency ? 0.0 : (o.err_iono_ratio * iono_m) * (o.err_iono_ratio * iono_m);
+  const double var_iono = dual_frequency      ? 0.0
+                          : iono_var_m2 >= 0.0 ? iono_var_m2
+                                               : (o.err_iono_ratio * iono_m) * (o.err_iono_ratio * iono_m);
   const double var_cbias = dual_frequency ? 0.0 : o.err_code_bias_m * o.err_code_bias_m;
   const double var_tropo = std::pow(o.err_tropo_m / (sin_el + 0.1), 2.0);
   return ura * ura + var_cbias + var_iono + var_tropo;
 }
 
 double RtklibVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                      const RtklibWeightingOptions& o, bool dual_frequency, double dual_noise) {
+                      const RtklibWeightingOptions& o, bool dual_frequency, double dual_noise,
+                      double iono_var_m2) {
   const double fact = system == GnssSystem::kGlonass ? 1.5 : (system == GnssSystem::kSbas ? 3.0 : 1.0);
   const double sin_el = std::sin(std::max(elevation_rad, 1e-3));
   const double var_meas = fact * fact * o.eratio * o.eratio *
                           (o.err_phase_m * o.err_phase_m + o.err_phase_el_m * o.err_phase_el_m / sin_el);
   const double noise_factor = dual_frequency ? 1.0 + 8.0 * dual_noise : 1.0;
-  return noise_factor * var_meas + BroadcastModelVariance(system, elevation_rad, ura_m, iono_m, o, dual_frequency);
+  return noise_factor * var_meas +
+         BroadcastModelVariance(system, elevation_rad, ura_m, iono_m, o, dual_frequency, iono_var_m2);
 }
 
 }  // namespace skygraph

@@ -65,14 +65,17 @@ double RtklibUraValue(double ura_m);
 // to sigma0^2 W when PaperWeightingOptions::broadcast_errors is set. With a
 // dual-frequency ionosphere (dual_frequency) the code-bias and Klobuchar
 // terms are left out, as RTKLIB 2.4.3 b34 does for its dual-freq option
-// (pntpos.c prange and ionocorr).
+// (pntpos.c prange and ionocorr). iono_var_m2 >= 0 replaces the Klobuchar
+// term by a known variance of the ionosphere correction (--iono=auto).
 double BroadcastModelVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                              const RtklibWeightingOptions& options, bool dual_frequency = false);
+                              const RtklibWeightingOptions& options, bool dual_frequency = false,
+                              double iono_var_m2 = -1.0);
 // RTKLIB's variance of a pseudorange (m^2). With a dual-frequency
 // ionosphere its measurement-noise term is multiplied by 1 + 8 w, w the
 // fraction of the single-epoch ionosphere noise left (dual_noise): RTKLIB's
 // 3^2 of varerr for the ionosphere-free combination (w = 1).
 double RtklibVariance(GnssSystem system, double elevation_rad, double ura_m, double iono_m,
-                      const RtklibWeightingOptions& options, bool dual_frequency = false, double dual_noise = 1.0);
+                      const RtklibWeightingOptions& options, bool dual_frequency = false, double dual_noise = 1.0,
+                      double iono_var_m2 = -1.0);
 
 }  // namespace skygraph

@@ -133,6 +133,7 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
       {"multipath_max_elevation_deg", &o->multipath_max_elevation_deg},
       {"multipath_amplitude", &o->multipath_amplitude}, {"correlator_spacing_chips", &o->correlator_spacing_chips},
       {"sisre_m", &o->sisre_m}, {"iono_error_fraction", &o->iono_error_fraction},
+      {"iono_truth_scale", &o->iono_truth_scale},
       {"tropo_temperature_c", &o->tropo_temperature_c}, {"tropo_pressure_hpa", &o->tropo_pressure_hpa},
       {"tropo_humidity", &o->tropo_humidity}};
   const auto it = doubles.find(name);
@@ -157,6 +158,10 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
     double k = 0.0;
     if (!ToDouble(value, &k) || k != std::floor(k)) return bad("an integer");
     o->lidar_keep_every = static_cast<int>(k);
+  } else if (name == "second_frequency") {
+    if (value == "true" || value == "1") o->second_frequency = true;
+    else if (value == "false" || value == "0") o->second_frequency = false;
+    else return bad("true or false");
   } else if (name == "lidar") {
     if (value == "true" || value == "1") o->lidar = true;
     else if (value == "false" || value == "0") o->lidar = false;
@@ -325,6 +330,8 @@ std::string ScenarioOptions::Validate() const {
       {"sisre_m", sisre_m >= 0.0, "must be >= 0 m", sisre_m},
       {"iono_error_fraction", iono_error_fraction >= 0.0 && iono_error_fraction < 1.0, "must be in [0, 1)",
        iono_error_fraction},
+      {"iono_truth_scale", iono_truth_scale >= 0.0 && iono_truth_scale <= 10.0, "must be in [0, 10]",
+       iono_truth_scale},
       {"tropo_humidity", tropo_humidity >= 0.0 && tropo_humidity <= 1.0, "must be in [0, 1]", tropo_humidity},
       {"tropo_pressure_hpa", tropo_pressure_hpa > 800.0 && tropo_pressure_hpa < 1100.0,
        "must be in (800, 1100) hPa", tropo_pressure_hpa},
@@ -401,6 +408,7 @@ std::string ScenarioOptions::ToFlags() const {
   add("antenna_in_lidar_m", Num(antenna_in_lidar_m.x()) + "," + Num(antenna_in_lidar_m.y()) + "," +
                                 Num(antenna_in_lidar_m.z()));
   add("lidar", lidar ? "true" : "false");
+  add("second_frequency", second_frequency ? "true" : "false");
   add("lidar_rate_hz", Num(lidar_rate_hz));
   add("lidar_keep_every", std::to_string(lidar_keep_every));
   add("lidar_azimuth_step_deg", Num(lidar_azimuth_step_deg));
@@ -431,7 +439,7 @@ std::string ScenarioOptions::ToFlags() const {
       {"doppler_sigma_mps", doppler_sigma_mps}, {"multipath_max_elevation_deg", multipath_max_elevation_deg},
       {"multipath_amplitude", multipath_amplitude}, {"correlator_spacing_chips", correlator_spacing_chips},
       {"sisre_m", sisre_m}, {"iono_error_fraction", iono_error_fraction},
-      {"tropo_temperature_c", tropo_temperature_c}, {"tropo_pressure_hpa", tropo_pressure_hpa},
+      {"iono_truth_scale", iono_truth_scale}, {"tropo_temperature_c", tropo_temperature_c}, {"tropo_pressure_hpa", tropo_pressure_hpa},
       {"tropo_humidity", tropo_humidity}};
   for (const auto& [n, v] : scalars) add(n, Num(v));
   return s;

@@ -139,7 +139,9 @@ struct ScenarioOptions {
   double multipath_amplitude = 0.5;       // reflected/direct amplitude ratio of LOS multipath
   double correlator_spacing_chips = 0.1;  // early-late spacing of the DLL, chips
   double sisre_m = 0.3;                   // broadcast orbit+clock error on the line of sight, 1 sigma per satellite, metres
-  double iono_error_fraction = 0.1;       // true TEC = Klobuchar x (1 + e), e ~ N(0, this)
+  double iono_error_fraction = 0.1;       // true TEC = iono_truth_scale x Klobuchar x (1 + e), e ~ N(0, this)
+  double iono_truth_scale = 1.0;          // true TEC over the broadcast model (2-3: a solar-maximum day)
+  bool second_frequency = true;           // also write a second code: GPS L2C, Galileo E5a, BeiDou B3I
   double tropo_temperature_c = 28.0;      // true weather for Saastamoinen: sea-level temperature, Celsius
   double tropo_pressure_hpa = 1010.0;     // sea-level pressure, hPa
   double tropo_humidity = 0.8;            // relative humidity, 0..1

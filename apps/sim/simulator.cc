@@ -28,6 +28,7 @@ namespace {
 
 constexpr double kGpsChip_m = kSpeedOfLight_mps / 1.023e6;  // GPS C/A, Galileo E1 (BOC(1,1) at 1.023 Mcps)
 constexpr double kBdsChip_m = kSpeedOfLight_mps / 2.046e6;  // BeiDou B1I
+constexpr double kTenMcpsChip_m = kSpeedOfLight_mps / 10.23e6;  // GPS L5, Galileo E5a, BeiDou B3I
 constexpr double kDopplerStep_s = 0.05;                       // half-step of the numerical range rate
 
 // A CSV file of the log with its header line.
@@ -56,12 +57,47 @@ SignalPlan PlanOf(GnssSystem s) {
   }
 }
 
+// The second code (--second_frequency): GPS L2C (chip 293 m), Galileo E5a
+// and BeiDou B3I (10.23 Mcps); its C/N0 differs from the first signal's by
+// cn0_offset_db (L2C 1.5 dB weaker than L1 C/A, E5a's pilot+data 3 dB
+// stronger than E1, B3I as B1I).
+struct SecondPlan {
+  const char* code;
+  Band band;
+  double frequency_hz;
+  double chip_m;
+  double cn0_offset_db;
+};
+
+SecondPlan SecondPlanOf(GnssSystem s) {
+  switch (s) {
+    case GnssSystem::kBeidou: return {"6I", Band::kB3I, kFreqB3I_hz, kTenMcpsChip_m, 0.0};
+    case GnssSystem::kGalileo: return {"5Q", Band::kL5, kFreqL5_hz, kTenMcpsChip_m, 3.0};
+    default: return {"2L", Band::kL2, kFreqL2_hz, kGpsChip_m, -1.5};
+  }
+}
+
 // Group delay of the tracked signal (ICD): GPS L1 TGD, Galileo E1 BGD(E5b/E1)
 // for I/NAV (E5a/E1 for F/NAV), BeiDou B1I TGD1. Seconds.
 double GroupDelay_s(const KeplerEphemeris& eph) {
   switch (eph.sat.system()) {
     case GnssSystem::kGalileo: return (eph.data_source & kGalFnavE5a) ? eph.tgd_s[0] : eph.tgd_s[1];
     default: return eph.tgd_s[0];
+  }
+}
+
+// Group delay of the second code, relative to the broadcast clock: GPS L2C
+// (f_L1/f_L2)^2 TGD (IS-GPS-200, ISC_L2C taken as 0), Galileo E5a
+// T_E1 - (1 - (f_E1/f_E5a)^2) BGD(E5a/E1) with T_E1 as above (OS SIS ICD
+// 5.1.5), BeiDou B3I 0 (the reference of the clock). Seconds.
+double SecondGroupDelay_s(const KeplerEphemeris& eph) {
+  switch (eph.sat.system()) {
+    case GnssSystem::kGalileo: {
+      const double gamma_a = (kFreqL1_hz / kFreqL5_hz) * (kFreqL1_hz / kFreqL5_hz);
+      return GroupDelay_s(eph) - (1.0 - gamma_a) * eph.tgd_s[0];
+    }
+    case GnssSystem::kBeidou: return 0.0;
+    default: return (kFreqL1_hz / kFreqL2_hz) * (kFreqL1_hz / kFreqL2_hz) * eph.tgd_s[0];
   }
 }
 
@@ -213,6 +249,7 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
   true_weather.sea_level_pressure_hpa = o.tropo_pressure_hpa;
 
   Rng sat_rng(o.seed, 1), noise_rng(o.seed, 2), lidar_rng(o.seed, 3), clock_rng(o.seed, 4);
+  Rng second_rng(o.seed, 5);  // noise of the second code: the first signal's draws stay as they were
   std::map<SatId, SatConstants> constants;
   for (const SatId& s : sats) {
     SatConstants c;
@@ -221,13 +258,15 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
     c.ambiguity_cycles = std::round(sat_rng.Uniform(-5e6, 5e6));
     constants[s] = c;
   }
-  const double iono_scale = 1.0 + sat_rng.Normal(o.iono_error_fraction);
+  const double iono_scale = o.iono_truth_scale * (1.0 + sat_rng.Normal(o.iono_error_fraction));
 
   // Output files.
   RinexObsWriterOptions obs_options;
   obs_options.signal.fill("");
   for (GnssSystem sys : {GnssSystem::kGps, GnssSystem::kGalileo, GnssSystem::kBeidou}) {
-    if (enabled[static_cast<int>(sys)]) obs_options.signal[static_cast<int>(sys)] = PlanOf(sys).code;
+    if (!enabled[static_cast<int>(sys)]) continue;
+    obs_options.signal[static_cast<int>(sys)] = PlanOf(sys).code;
+    if (o.second_frequency) obs_options.second_signal[static_cast<int>(sys)] = SecondPlanOf(sys).code;
   }
   obs_options.marker_name = o.name;
   obs_options.interval_s = 1.0 / o.gnss_rate_hz;
@@ -372,8 +411,9 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
       }
 
       // Pseudorange: the inverse of core/measurement.h's model plus the errors.
-      const double iono_m = iono_scale * (kFreqL1_hz / plan.frequency_hz) * (kFreqL1_hz / plan.frequency_hz) *
-                            KlobucharGpsDelayL1(nav.gps_iono, tag, llh, azel);
+      const double klobuchar_m = (kFreqL1_hz / plan.frequency_hz) * (kFreqL1_hz / plan.frequency_hz) *
+                                 KlobucharGpsDelayL1(nav.gps_iono, tag, llh, azel);
+      const double iono_m = iono_scale * klobuchar_m;
       const double tropo_m = SaastamoinenDelay(llh, azel.elevation_rad, true_weather);
       const double isb_m = sat.system() == GnssSystem::kBeidou
                                ? o.beidou_isb_m
@@ -407,6 +447,29 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
                               noise_rng.Normal(o.doppler_sigma_mps);
       obs.doppler_hz = -rate_mps / lambda;
       obs.cn0_dbhz = std::round(cn0 * 4.0) / 4.0;
+      if (o.second_frequency) {
+        // The second code: the same geometry, clocks, troposphere and
+        // reflection; the ionosphere scaled by (f1/f2)^2, its own group
+        // delay, multipath of its own wavelength and chip, its own noise.
+        const SecondPlan p2 = SecondPlanOf(sat.system());
+        const double cn0_2 = cn0 + p2.cn0_offset_db + second_rng.Normal(o.cn0_noise_dbhz);
+        if (cn0_2 >= o.tracking_threshold_dbhz) {
+          double code_error2_m = code_error_m;
+          if (!blocked && std::strcmp(state, "los_multipath") == 0) {
+            const double lambda2 = kSpeedOfLight_mps / p2.frequency_hz;
+            const double phase2 = 2.0 * kPi * excess_m / lambda2 + kPi;
+            code_error2_m = MultipathCodeError_m(o.multipath_amplitude, excess_m, phase2, p2.chip_m,
+                                                 o.correlator_spacing_chips);
+          }
+          const double ratio = plan.frequency_hz / p2.frequency_hz;
+          const double sigma2 = o.code_sigma_45_m * std::pow(10.0, (45.0 - cn0_2) / 20.0);
+          obs.code2 = std::string("C") + p2.code;
+          obs.band2 = p2.band;
+          obs.pseudorange2_m = common + kSpeedOfLight_mps * SecondGroupDelay_s(*eph) + ratio * ratio * iono_m +
+                               code_error2_m + second_rng.Normal(sigma2);
+          obs.cn0_2_dbhz = std::round(cn0_2 * 4.0) / 4.0;
+        }
+      }
       epoch.sats.push_back(obs);
       ++report.satellite_epochs;
       if (!blocked) {
@@ -425,7 +488,7 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& o, const std::string
       std::fprintf(signals_csv.value()->get(), "%d,%.3f,%s,%.3f,%.3f,%s,%s,%s,%.3f,%.3f,%.2f,%.3f\n", tag.week(),
                    tag.tow_s(), sat.ToString().c_str(), azel.azimuth_rad * kRadToDeg, azel.elevation_rad * kRadToDeg,
                    state, blocker, reflector.c_str(), excess_m, code_error_m, obs.cn0_dbhz,
-                   code_error_m + code_noise + sc.sisre_m + (iono_scale - 1.0) * iono_m +
+                   code_error_m + code_noise + sc.sisre_m + (iono_m - klobuchar_m) +
                        (tropo_m - SaastamoinenDelay(llh, azel.elevation_rad)));
     }
     obs_writer.value()->Write(epoch);

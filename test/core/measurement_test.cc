@@ -350,5 +350,56 @@ TEST(DualFrequencyIonosphere, KeepsTheTrendRemovesTheNoiseAndRestartsOnJumps) {
   }
 }
 
+// Calibration of the broadcast model: dual-frequency delays that are 2.5
+// times Klobuchar plus a receiver inter-frequency bias of 3 m (and 0.5 m of
+// code noise): the filter's scale goes to 2.5 and a single-frequency
+// satellite of the same clock group gets 2.5 K + b. With delays that are
+// Klobuchar (plus the same bias) the scale stays exactly 1.
+TEST(DualFrequencyIonosphere, CalibratesTheBroadcastModelScaleAndReceiverBias) {
+  const NavData nav = NavWithIono();
+  const MeasurementOptions mo;
+  for (const double truth_scale : {2.5, 1.0}) {
+    DualFrequencyIonosphere iono;
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.5);
+    MeasurementSet set;
+    for (int k = 0; k < 300; ++k) {
+      set = MakeSky(HongKongEcef(), OpenSky(), {}, GpsTime(2051, 46800.0 + k));
+      UpdateGeometry(HongKongEcef(), nav, MeasurementOptions{}, &set);  // Klobuchar at the receiver
+      for (size_t i = 0; i < set.meas.size(); ++i) {
+        Measurement& m = set.meas[i];
+        if (m.sat.system() != GnssSystem::kGps || i == 0) continue;  // G02 and BeiDou: single frequency
+        m.code2 = "C2W";
+        m.iono_dual_m = truth_scale * m.iono_m + 3.0 + noise(rng);
+      }
+      iono.Apply(&set, nav, mo, HongKongEcef());
+    }
+    const DualFrequencyIonosphere::Calibration& gps = iono.calibration(0);
+    ASSERT_TRUE(gps.active);
+    EXPECT_FALSE(iono.calibration(3).active);  // no BeiDou satellite has two codes
+    MeasurementOptions automatic;
+    automatic.iono = IonoModel::kAuto;
+    const Measurement g02_before = set.meas[0];
+    set.atmosphere_at_ecef_m.setConstant(std::numeric_limits<double>::quiet_NaN());  // not the reuse of the last call
+    UpdateGeometry(HongKongEcef(), nav, automatic, &set);
+    const Measurement& g02 = set.meas[0];
+    EXPECT_FALSE(std::isfinite(g02_before.iono_dual_m));
+    if (truth_scale > 1.0) {
+      EXPECT_NEAR(gps.scale, 2.5, 0.1);
+      EXPECT_NEAR(gps.bias_m, 3.0, 0.5);
+      EXPECT_DOUBLE_EQ(g02.iono_scale, gps.scale);
+      EXPECT_NEAR(g02.iono_m, 2.5 * g02.iono_klobuchar_m + 3.0, 0.5);
+      EXPECT_GT(g02.iono_var_m2, 0.0);
+    } else {
+      EXPECT_DOUBLE_EQ(g02.iono_scale, 1.0);  // not significant: the model's own scale
+      EXPECT_NEAR(g02.iono_m, g02.iono_klobuchar_m + 3.0, 0.3);
+    }
+    // BeiDou (no calibration): Klobuchar as it is.
+    const Measurement& c07 = set.meas[8];
+    EXPECT_EQ(c07.sat.system(), GnssSystem::kBeidou);
+    EXPECT_DOUBLE_EQ(c07.iono_m, c07.iono_klobuchar_m);
+  }
+}
+
 }  // namespace
 }  // namespace skygraph

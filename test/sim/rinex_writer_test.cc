@@ -158,6 +158,9 @@ TEST(RinexNavWriter, ConsecutiveMessagesDescribeTheSameOrbit) {
 TEST(RinexObsWriter, EpochsReadBackEqual) {
   RinexObsWriterOptions o;
   o.signal[static_cast<int>(GnssSystem::kGalileo)] = "1C";
+  // Second codes for GPS (L2C) and BeiDou (B3I), none for Galileo.
+  o.second_signal[static_cast<int>(GnssSystem::kGps)] = "2L";
+  o.second_signal[static_cast<int>(GnssSystem::kBeidou)] = "6I";
   o.approx_position_ecef_m = Eigen::Vector3d(-2417493.4780, 5386255.5832, 2405347.2505);
   const std::string path = Temp("writer_obs.rnx");
   const GpsTime t0(2002, 111600.0);
@@ -183,6 +186,10 @@ TEST(RinexObsWriter, EpochsReadBackEqual) {
       obs.doppler_hz = -1234.567 + i;
       obs.cn0_dbhz = 30.25 + 5 * i;
       if (i == 3) obs.doppler_hz = kMissing;  // a blank field stays blank
+      if (s.sat.system() != GnssSystem::kGalileo && i != 3) {  // C42 tracks no second code
+        obs.pseudorange2_m = obs.pseudorange_m + 4.321;
+        obs.cn0_2_dbhz = obs.cn0_dbhz - 2.0;
+      }
       e.sats.push_back(obs);
       ++i;
     }
@@ -216,6 +223,13 @@ TEST(RinexObsWriter, EpochsReadBackEqual) {
       } else {
         EXPECT_FALSE(HasValue(b.doppler_hz));
       }
+      if (HasValue(a.pseudorange2_m)) {
+        EXPECT_EQ(b.code2, a.sat.system() == GnssSystem::kGps ? "C2L" : "C6I");
+        EXPECT_NEAR(a.pseudorange2_m, b.pseudorange2_m, 5e-4);
+        EXPECT_NEAR(a.cn0_2_dbhz, b.cn0_2_dbhz, 5e-4);
+      } else {
+        EXPECT_TRUE(b.code2.empty()) << b.sat.ToString();
+      }
     }
     ++k;
   }
@@ -224,6 +238,14 @@ TEST(RinexObsWriter, EpochsReadBackEqual) {
 }
 
 TEST(RinexObsWriter, RejectsInvalidOptions) {
+  {
+    RinexObsWriterOptions o;
+    o.second_signal[static_cast<int>(GnssSystem::kGps)] = "1W";  // same band as the first signal
+    EXPECT_NE(o.Validate().find("another band"), std::string::npos) << o.Validate();
+    o.second_signal[static_cast<int>(GnssSystem::kGps)] = "";
+    o.second_signal[static_cast<int>(GnssSystem::kGlonass)] = "2C";  // no first signal
+    EXPECT_NE(o.Validate().find("no first"), std::string::npos) << o.Validate();
+  }
   RinexObsWriterOptions o;
   o.signal.fill("");
   EXPECT_FALSE(o.Validate().empty());

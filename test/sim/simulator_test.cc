@@ -130,6 +130,59 @@ TEST(Simulator, PseudorangesInvertTheMeasurementModelExactly) {
   EXPECT_LT(max_rate_error, 0.005);
 }
 
+// The second code (GPS L2C, Galileo E5a, BeiDou B3I) with its group delay and
+// the ionosphere scaled by (f1/f2)^2: the ionosphere-free combination of the
+// solver inverts it exactly, whatever the true ionosphere (here 2.5 times
+// the broadcast model, where Klobuchar leaves metres).
+TEST(Simulator, SecondCodeInvertsTheIonosphereFreeModelExactly) {
+  ScenarioOptions o = Vacuum(Load("open_sky.flags"));
+  o.duration_s = 10.0;
+  o.start_gps_tow_s += 600.0;
+  o.iono_truth_scale = 2.5;
+  const std::string dir = Out("vacuum_dual");
+  auto report = SimulateLog(o, dir);
+  ASSERT_TRUE(report.ok()) << report.message();
+  NavData nav;
+  ASSERT_TRUE(ReadRinexNav(dir + "/gnss/nav.rnx", &nav).ok());
+  auto truth = Truth::ReadCsv(dir + "/truth.csv");
+  ASSERT_TRUE(truth.ok()) << truth.message();
+  auto reader = RinexObsReader::Open(dir + "/gnss/obs.rnx");
+  ASSERT_TRUE(reader.ok()) << reader.message();
+  MeasurementOptions iono_free;
+  iono_free.iono = IonoModel::kIonoFree;
+  const MeasurementOptions klobuchar;
+  ObsEpoch epoch;
+  int k = 0, checked = 0;
+  double max_if_error = 0.0, max_klobuchar_error = 0.0;
+  std::set<std::string> codes;
+  while (reader.value()->Next(&epoch)) {
+    const double dtr = o.clock_bias_s + o.clock_drift_sps * k / o.gnss_rate_hz;
+    Eigen::Vector3d rx;
+    ASSERT_TRUE(truth->At(epoch.time - dtr, &rx, 0.01));
+    for (const SatObservation& s : epoch.sats) codes.insert(SystemName(s.sat.system()) + std::string(" ") + s.code2);
+    MeasurementSet dual = BuildMeasurementSet(epoch, nav, iono_free);
+    MeasurementSet single = BuildMeasurementSet(epoch, nav, klobuchar);
+    UpdateGeometry(rx, nav, iono_free, &dual);
+    UpdateGeometry(rx, nav, klobuchar, &single);
+    for (size_t i = 0; i < dual.meas.size(); ++i) {
+      const Measurement& m = dual.meas[i];
+      ASSERT_TRUE(m.Modelled()) << m.sat.ToString() << " " << m.unavailable_detail;
+      max_if_error = std::max(max_if_error, std::abs(m.CorrectedPseudorange() - m.range_m - kSpeedOfLight_mps * dtr));
+      const Measurement& s1 = single.meas[i];
+      max_klobuchar_error =
+          std::max(max_klobuchar_error, std::abs(s1.CorrectedPseudorange() - s1.range_m - kSpeedOfLight_mps * dtr));
+      ++checked;
+    }
+    ++k;
+  }
+  std::cout << "vacuum_iono_free_max_model_error_m: " << max_if_error << "\n"
+            << "vacuum_klobuchar_max_model_error_m (2.5 x model): " << max_klobuchar_error << "\n";
+  EXPECT_EQ(codes, (std::set<std::string>{"BeiDou C6I", "GPS C2L", "Galileo C5Q"}));
+  EXPECT_GT(checked, 10 * 20);
+  EXPECT_LT(max_if_error, 3e-3);  // F14.3 rounding of two codes, amplified by the combination
+  EXPECT_GT(max_klobuchar_error, 3.0);
+}
+
 TEST(Simulator, DopplerFollowsTheMotionWhileDriving) {
   ScenarioOptions o = Vacuum(Load("street_dynamic.flags"));
   o.duration_s = 20.0;
