@@ -76,9 +76,22 @@ DEFINE_string(robust_loss, "cauchy", "graph modes: loss on pseudorange and Doppl
 DEFINE_double(robust_scale, 0.5, "graph modes: scale of the robust loss, in sigmas");
 DEFINE_bool(doppler, true, "graph modes: Doppler factors");
 DEFINE_double(doppler_sigma_mps, 0.05, "graph modes: sigma of a factor-1 Doppler range rate (eq. (8) scaled), m/s");
-DEFINE_string(motion, "cv", "graph modes: motion model between epochs: cv (constant velocity), static, none");
+DEFINE_bool(tdcp, true, "graph modes: time-differenced carrier-phase factors between consecutive epochs");
+DEFINE_double(tdcp_sigma_m, 0.03, "graph modes: sigma of a factor-1 (eq. (8)) carrier-phase difference, m");
+DEFINE_double(tdcp_robust_scale, 1.0, "graph modes: Cauchy scale on TDCP residuals, sigmas");
+DEFINE_double(tdcp_slip_cycles, 1.0,
+              "graph modes: cycle-slip threshold on the phase change against the Doppler prediction, cycles per "
+              "second of epoch interval");
+DEFINE_double(tdcp_max_dt_s, 5.0, "graph modes: no TDCP factor across a longer epoch interval, s");
+DEFINE_string(motion, "cv",
+              "graph modes: motion model between epochs: cv (constant velocity), static, auto (cv, static where a "
+              "zero-velocity test finds the receiver standing), none");
 DEFINE_double(accel_psd_h, 1.0, "graph modes: horizontal acceleration PSD, m^2/s^3 (static: random walk PSD)");
 DEFINE_double(accel_psd_v, 0.1, "graph modes: vertical acceleration PSD, m^2/s^3");
+DEFINE_double(motion_robust_scale, 0.0,
+              "graph modes: Cauchy scale on the motion factors (manoeuvres the model does not expect), 0: none");
+DEFINE_double(static_speed_mps, 0.1, "graph modes, --motion=auto: the receiver stands below this tested speed, m/s");
+DEFINE_double(static_psd, 1e-4, "graph modes, --motion=auto: position random walk PSD of static links, m^2/s");
 DEFINE_bool(clock_model, true, "graph modes: clock and clock-drift factors between epochs");
 DEFINE_double(clock_psd, 1.0, "graph modes: receiver clock (and inter-system bias) random walk PSD, m^2/s");
 DEFINE_double(clock_drift_psd, 1.0, "graph modes: clock drift random walk PSD, m^2/s^3");
@@ -165,12 +178,21 @@ Result<SolveConfig> ConfigFromFlags() {
   g.robust_scale = FLAGS_robust_scale;
   g.use_doppler = FLAGS_doppler;
   g.doppler_sigma_mps = FLAGS_doppler_sigma_mps;
+  g.use_tdcp = FLAGS_tdcp;
+  g.tdcp_sigma_m = FLAGS_tdcp_sigma_m;
+  g.tdcp_robust_scale = FLAGS_tdcp_robust_scale;
+  g.tdcp_slip_cycles = FLAGS_tdcp_slip_cycles;
+  g.tdcp_max_dt_s = FLAGS_tdcp_max_dt_s;
   g.use_motion = FLAGS_motion != "none";
   if (g.use_motion && !ParseMotionModel(FLAGS_motion, &g.motion)) {
-    return Result<SolveConfig>::Error("--motion: expected cv, static or none");
+    return Result<SolveConfig>::Error("--motion: expected cv, static, auto or none");
   }
   g.accel_psd_h_m2ps3 = FLAGS_accel_psd_h;
   g.accel_psd_v_m2ps3 = FLAGS_accel_psd_v;
+  g.motion_robust_scale = FLAGS_motion_robust_scale;
+  g.static_speed_mps = FLAGS_static_speed_mps;
+  g.static_psd_h_m2ps = FLAGS_static_psd;
+  g.static_psd_v_m2ps = FLAGS_static_psd;
   g.use_clock = FLAGS_clock_model;
   g.clock_psd_m2ps = FLAGS_clock_psd;
   g.clock_drift_psd_m2ps3 = FLAGS_clock_drift_psd;

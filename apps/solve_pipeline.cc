@@ -50,7 +50,11 @@ void WriteEpochCsvHeader(std::FILE* f, bool graph) {
              "clock_gps_m,clock_glo_m,clock_gal_m,clock_bds_m,num_tracked,num_used,iterations,"
              "hdop,vdop,pdop,gdop,residual_rms_m,error_3d_m,error_h_m,error_v_m,used,rejected",
              f);
-  if (graph) std::fputs(",vel_x_mps,vel_y_mps,vel_z_mps,vel_e_mps,vel_n_mps,vel_u_mps,clock_drift_mps,num_doppler_used,clock_jump", f);
+  if (graph) {
+    std::fputs(",vel_x_mps,vel_y_mps,vel_z_mps,vel_e_mps,vel_n_mps,vel_u_mps,clock_drift_mps,num_doppler_used,clock_jump,"
+               "num_tdcp_used,stationary,test_speed_mps",
+               f);
+  }
   std::fputc('\n', f);
 }
 
@@ -123,7 +127,10 @@ void WriteEpochCsv(std::FILE* f, const EpochSolution& s, bool have_error, double
     for (int i = 0; i < 3; ++i) fixed(v_enu[i], 4);
     fixed(g->clock_drift_mps, 4);
     integer(g->num_doppler_used);
-    AppendInt(&l, g->clock_jump ? 1 : 0);
+    integer(g->clock_jump ? 1 : 0);
+    integer(g->num_tdcp_used);
+    integer(g->stationary ? 1 : 0);
+    if (std::isfinite(g->test_speed_mps)) AppendFixed(&l, g->test_speed_mps, 4);
   }
   l += '\n';
   std::fputs(l.c_str(), f);
@@ -309,6 +316,7 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
                                                  nullptr, nullptr, nullptr, ModeSummary{}, {}, {}, {},
                                                  nullptr, nullptr, {}, {}});
     run->summary.name = name;
+    run->summary.graph = graph;
     if (graph) {
       GraphOptions g = config.graph;
       g.snapshot = config.snapshot;
@@ -408,9 +416,12 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
   for (auto& run : runs) {
     const auto ts = Clock::now();
     std::vector<GraphEpochSolution> out;
-    if (run->window) out = run->window->Flush();
+    if (run->window) {
+      out = run->window->Flush();
+      run->summary.tdcp = run->window->tdcp_stats();
+    }
     if (run->batch) {
-      out = run->batch->Solve(run->batch_sets, run->batch_snapshots);
+      out = run->batch->Solve(run->batch_sets, run->batch_snapshots, &run->summary.tdcp);
       run->batch_sets.clear();
       run->batch_snapshots.clear();
     }
@@ -490,6 +501,19 @@ Status WriteSummaryJson(const std::string& path, const RunSummary& s) {
       JsonStats(f, "error_h_m", m.error_h_m);
       std::fprintf(f, ", \"pct_3d_below_15m\": %.4f, \"pct_3d_below_30m\": %.4f, \"pct_3d_above_40m\": %.4f",
                    m.pct_3d_below_15m, m.pct_3d_below_30m, m.pct_3d_above_40m);
+    }
+    if (m.graph) {
+      const TdcpStats& t = m.tdcp;
+      std::fprintf(f,
+                   ", \"tdcp\": {\"candidates\": %d, \"used\": %d, \"slips_lli\": %d, \"slips_half_cycle\": %d, "
+                   "\"slips_doppler\": %d, \"slips\": {",
+                   t.candidates, t.used, t.slips_lli, t.slips_half_cycle, t.slips_doppler);
+      bool first = true;
+      for (const auto& [sat, n] : t.slips) {
+        std::fprintf(f, "%s\"%s\": %d", first ? "" : ", ", sat.ToString().c_str(), n);
+        first = false;
+      }
+      std::fputs("}}", f);
     }
     std::fprintf(f, ", \"solver_time_s\": %.6f}%s\n", m.time_s, i + 1 < s.modes.size() ? "," : "");
   }

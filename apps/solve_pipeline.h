@@ -17,6 +17,7 @@
 #include "core/snapshot_solver.h"
 #include "core/solution_io.h"
 #include "factors/graph_options.h"
+#include "factors/graph_solver.h"
 
 namespace skygraph {
 
@@ -60,6 +61,8 @@ struct ModeSummary {
   double pct_3d_below_30m = 0.0;
   double pct_3d_above_40m = 0.0;
   double time_s = 0.0;            // solver time of this mode
+  bool graph = false;             // a factor-graph mode: tdcp is filled
+  TdcpStats tdcp;                 // carrier-phase pairs and cycle slips (summary.json "tdcp")
 };
 
 struct RunSummary {

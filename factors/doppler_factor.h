@@ -54,6 +54,10 @@ class DopplerFactor {
         new DopplerFactor(sat_pos_m, sat_vel_mps, receiver_m, range_rate_mps, sigma_mps));
   }
 
+  // The linear model's terms (r sigma = k0 - h . v_rx + c ddt), for the solver's zero-velocity test.
+  double k0() const { return k0_; }
+  const Eigen::Vector3d& h() const { return h_; }
+
  private:
   double inv_sigma_;
   double k0_ = 0.0;

@@ -26,10 +26,18 @@ bool ParseRobustLoss(const std::string& text, RobustLoss* loss) {
   return true;
 }
 
-const char* MotionModelName(MotionModel model) { return model == MotionModel::kStatic ? "static" : "cv"; }
+const char* MotionModelName(MotionModel model) {
+  switch (model) {
+    case MotionModel::kConstantVelocity: return "cv";
+    case MotionModel::kStatic: return "static";
+    case MotionModel::kAuto: return "auto";
+  }
+  return "?";
+}
 bool ParseMotionModel(const std::string& text, MotionModel* model) {
   if (text == "cv") *model = MotionModel::kConstantVelocity;
   else if (text == "static") *model = MotionModel::kStatic;
+  else if (text == "auto") *model = MotionModel::kAuto;
   else return false;
   return true;
 }
@@ -38,7 +46,15 @@ std::string GraphOptions::Validate() const {
   if (!(nlos_inflation >= 1.0)) return "graph: nlos_inflation must be at least 1";
   if (!(robust_scale > 0.0)) return "graph: robust_scale must be positive";
   if (!(doppler_sigma_mps > 0.0)) return "graph: doppler_sigma_mps must be positive";
+  if (!(tdcp_sigma_m > 0.0)) return "graph: tdcp_sigma_m must be positive";
+  if (!(tdcp_robust_scale > 0.0)) return "graph: tdcp_robust_scale must be positive";
+  if (!(tdcp_slip_cycles > 0.0)) return "graph: tdcp_slip_cycles must be positive";
+  if (!(tdcp_max_dt_s > 0.0)) return "graph: tdcp_max_dt_s must be positive";
   if (!(accel_psd_h_m2ps3 > 0.0) || !(accel_psd_v_m2ps3 > 0.0)) return "graph: acceleration PSDs must be positive";
+  if (!(motion_robust_scale >= 0.0)) return "graph: motion_robust_scale must be >= 0";
+  if (!(static_speed_mps > 0.0)) return "graph: static_speed_mps must be positive";
+  if (static_min_tdcp < 3) return "graph: static_min_tdcp must be at least 3";
+  if (!(static_psd_h_m2ps > 0.0) || !(static_psd_v_m2ps > 0.0)) return "graph: static PSDs must be positive";
   if (!(clock_psd_m2ps > 0.0) || !(clock_drift_psd_m2ps3 > 0.0)) return "graph: clock PSDs must be positive";
   if (!(clock_jump_m > 0.0)) return "graph: clock_jump_m must be positive";
   if (!(max_link_dt_s > 0.0)) return "graph: max_link_dt_s must be positive";

@@ -18,7 +18,10 @@ enum class RobustLoss { kNone, kHuber, kCauchy };
 const char* RobustLossName(RobustLoss loss);
 bool ParseRobustLoss(const std::string& text, RobustLoss* loss);
 
-enum class MotionModel { kConstantVelocity, kStatic };
+// Motion between epochs: constant velocity, static (the receiver stands
+// still), or auto: constant velocity, static over the epochs a
+// zero-velocity test finds the receiver standing (docs/factor_graph.md).
+enum class MotionModel { kConstantVelocity, kStatic, kAuto };
 const char* MotionModelName(MotionModel model);
 bool ParseMotionModel(const std::string& text, MotionModel* model);
 
@@ -37,6 +40,20 @@ struct GraphOptions {
   MotionModel motion = MotionModel::kConstantVelocity;
   double accel_psd_h_m2ps3 = 1.0;         // horizontal acceleration white-noise PSD, m^2/s^3 (static: random walk PSDs)
   double accel_psd_v_m2ps3 = 0.1;         // vertical, m^2/s^3
+  double motion_robust_scale = 0.0;       // Cauchy scale on the motion factors' whitened norm (a manoeuvre the
+                                          // model does not expect), 0: none
+  // Zero-velocity test of motion auto: the epoch's velocity from its TDCP
+  // displacements (at least static_min_tdcp of them), else from its Dopplers.
+  double static_speed_mps = 0.1;          // below this speed (and within 3 sigma of 0) the receiver stands
+  int static_min_tdcp = 5;                // TDCP pairs needed to test with the carrier phase
+  double static_psd_h_m2ps = 1e-4;        // static links: horizontal position random walk PSD, m^2/s
+  double static_psd_v_m2ps = 1e-4;        // static links: vertical, m^2/s
+  bool use_tdcp = true;                   // time-differenced carrier-phase factors between consecutive epochs
+  double tdcp_sigma_m = 0.03;             // sigma of a factor-1 (eq. (8)) carrier-phase difference, m
+  double tdcp_robust_scale = 1.0;         // Cauchy scale on TDCP residuals, sigmas (robust_loss none: no loss)
+  double tdcp_slip_cycles = 1.0;          // a phase change this far from the Doppler prediction (less the epoch's
+                                          // common part) is a cycle slip, cycles per second of epoch interval
+  double tdcp_max_dt_s = 5.0;             // no TDCP factor across a longer interval (Doppler prediction), s
   bool use_clock = true;                  // clock and clock-drift factors between consecutive epochs
   double clock_psd_m2ps = 1.0;            // bias (and inter-system bias) random walk PSD, m^2/s
   double clock_drift_psd_m2ps3 = 1.0;     // drift random walk PSD, m^2/s^3

@@ -18,6 +18,7 @@
 #include "factors/motion_factor.h"
 #include "factors/prior_factor.h"
 #include "factors/pseudorange_factor.h"
+#include "factors/tdcp_factor.h"
 
 namespace skygraph {
 namespace graph_internal {
@@ -38,11 +39,11 @@ SnapshotOptions WeightingOptions(const GraphOptions& o) {
   return s;
 }
 
-std::unique_ptr<ceres::LossFunction> MakeLoss(const GraphOptions& o) {
-  switch (o.robust_loss) {
+std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double scale) {
+  switch (loss) {
     case RobustLoss::kNone: return nullptr;
-    case RobustLoss::kHuber: return std::make_unique<ceres::HuberLoss>(o.robust_scale);
-    case RobustLoss::kCauchy: return std::make_unique<ceres::CauchyLoss>(o.robust_scale);
+    case RobustLoss::kHuber: return std::make_unique<ceres::HuberLoss>(scale);
+    case RobustLoss::kCauchy: return std::make_unique<ceres::CauchyLoss>(scale);
   }
   return nullptr;
 }
@@ -52,7 +53,15 @@ bool GeometryValid(const Eigen::Vector3d& p) { return p.allFinite() && std::abs(
 }  // namespace
 
 GraphCore::GraphCore(const GraphOptions& options, const NavData& nav, const MeasurementOptions& mopt)
-    : options_(options), nav_(&nav), mopt_(mopt), weighting_(WeightingOptions(options)), loss_(MakeLoss(options)) {}
+    : options_(options),
+      nav_(&nav),
+      mopt_(mopt),
+      weighting_(WeightingOptions(options)),
+      loss_(MakeLoss(options.robust_loss, options.robust_scale)),
+      tdcp_loss_(MakeLoss(options.robust_loss == RobustLoss::kNone ? RobustLoss::kNone : RobustLoss::kCauchy,
+                          options.tdcp_robust_scale)),
+      motion_loss_(options.motion_robust_scale > 0.0 ? MakeLoss(RobustLoss::kCauchy, options.motion_robust_scale)
+                                                     : nullptr) {}
 
 GraphCore::~GraphCore() = default;
 
@@ -103,7 +112,184 @@ void GraphCore::Prepare(Node* node, const Node* prev) const {
   }
 }
 
-bool GraphCore::Initialize(Node* node, const Node* prev) const {
+void GraphCore::SelectTdcp(Node* node, const Node* prev, TdcpStats* stats) const {
+  node->tdcp.clear();
+  // Not across a receiver clock jump: whether the phase jumped with the code is the receiver's choice.
+  if (!options_.use_tdcp || !node->linked || node->clock_jump || prev == nullptr ||
+      node->dt_s > options_.tdcp_max_dt_s) {
+    return;
+  }
+  // Pairs: the same satellite and signal with carrier phase at both epochs,
+  // used (not rejected) at both.
+  struct Candidate {
+    int prev_index, index;
+    double misfit_cycles;  // phase change minus its Doppler prediction (NaN without Doppler)
+  };
+  std::vector<Candidate> candidates;
+  std::vector<double> misfits;
+  for (int i = 0; i < static_cast<int>(node->set.meas.size()); ++i) {
+    const Measurement& m = node->set.meas[i];
+    if (node->rejection[i] != Rejection::kNone || !HasValue(m.carrier_cycles)) continue;
+    int k = -1;
+    for (int j = 0; j < static_cast<int>(prev->set.meas.size()); ++j) {
+      if (prev->set.meas[j].sat == m.sat) k = j;
+    }
+    if (k < 0 || prev->rejection[k] != Rejection::kNone) continue;
+    const Measurement& p = prev->set.meas[k];
+    if (!HasValue(p.carrier_cycles) || p.code != m.code || p.frequency_hz != m.frequency_hz) continue;
+    ++stats->candidates;
+    // RINEX LLI: bit 0 lost lock since the previous epoch; bit 1 a half-cycle
+    // ambiguity, whose resolution (or loss) between the epochs moves the
+    // phase by half a cycle.
+    if ((m.lli & 1) != 0) {
+      ++stats->slips_lli;
+      ++stats->slips[m.sat];
+      continue;
+    }
+    if (((m.lli ^ p.lli) & 2) != 0) {
+      ++stats->slips_half_cycle;
+      ++stats->slips[m.sat];
+      continue;
+    }
+    double misfit = kMissing;
+    if (HasValue(m.doppler_hz) && HasValue(p.doppler_hz)) {
+      // Doppler is minus the phase rate: the trapezoid of the two.
+      misfit = (m.carrier_cycles - p.carrier_cycles) + 0.5 * (m.doppler_hz + p.doppler_hz) * node->dt_s;
+      misfits.push_back(misfit);
+    }
+    candidates.push_back({k, i, misfit});
+  }
+  // What all satellites share (a receiver clock jump applied to the phase,
+  // the clock drift's change) is not a slip.
+  const double common = misfits.size() >= 3 ? Median(misfits) : 0.0;
+  const double threshold = options_.tdcp_slip_cycles * std::max(1.0, node->dt_s);
+  for (const Candidate& c : candidates) {
+    if (HasValue(c.misfit_cycles) && std::abs(c.misfit_cycles - common) > threshold) {
+      ++stats->slips_doppler;
+      ++stats->slips[node->set.meas[c.index].sat];
+      continue;
+    }
+    node->tdcp.push_back({c.prev_index, c.index});
+    ++stats->used;
+  }
+}
+
+bool GraphCore::TdcpTerms(const Node& prev, const Node& node, const Node::Tdcp& t, double* d_m,
+                          double* sigma_m) const {
+  if (node.rejection[t.index] != Rejection::kNone || prev.rejection[t.prev_index] != Rejection::kNone) return false;
+  const Measurement& mi = prev.set.meas[t.prev_index];
+  const Measurement& mj = node.set.meas[t.index];
+  const double lambda = kSpeedOfLight_mps / mj.frequency_hz;
+  *d_m = lambda * (mj.carrier_cycles - mi.carrier_cycles) + (mj.sat_clock_m - mi.sat_clock_m) -
+         (mj.tropo_m - mi.tropo_m) + (mj.iono_klobuchar_m - mi.iono_klobuchar_m);
+  const PaperWeightingOptions& paper = weighting_.options().paper;
+  const double w = std::max(PaperVarianceFactor(mi.azel.elevation_rad, mi.cn0_dbhz, paper),
+                            PaperVarianceFactor(mj.azel.elevation_rad, mj.cn0_dbhz, paper));
+  *sigma_m = options_.tdcp_sigma_m * std::sqrt(w);
+  return std::isfinite(*d_m) && std::isfinite(*sigma_m);
+}
+
+namespace {
+
+// Weighted least squares x = argmin |W^1/2 (A x - b)| with one pass that
+// drops residuals beyond 4 sigma (an undetected slip, an NLOS Doppler).
+// Returns false when the system is singular; cov is (A^T W A)^-1.
+bool RobustLeastSquares(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& sigma,
+                        Eigen::VectorXd* x, Eigen::MatrixXd* cov) {
+  Eigen::VectorXd w = sigma.cwiseInverse().cwiseAbs2();
+  for (int pass = 0; pass < 2; ++pass) {
+    const Eigen::MatrixXd normal = a.transpose() * w.asDiagonal() * a;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+    if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return false;
+    *x = ldlt.solve(a.transpose() * (w.asDiagonal() * b));
+    *cov = ldlt.solve(Eigen::MatrixXd::Identity(a.cols(), a.cols()));
+    if (pass == 1) break;
+    const Eigen::VectorXd r = (a * *x - b).cwiseQuotient(sigma);
+    int dropped = 0;
+    for (int i = 0; i < r.size(); ++i) {
+      if (std::abs(r[i]) > 4.0) {
+        w[i] = 0.0;
+        ++dropped;
+      }
+    }
+    if (dropped == 0 || a.rows() - dropped < a.cols() + 1) break;
+  }
+  return x->allFinite() && cov->allFinite();
+}
+
+}  // namespace
+
+void GraphCore::TestStationary(Node* node, const Node* prev) const {
+  node->stationary = false;
+  node->test_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector3d p_prev = prev != nullptr ? Eigen::Vector3d(prev->pos[0], prev->pos[1], prev->pos[2])
+                                                 : Eigen::Vector3d::Zero();
+  Eigen::Vector3d v;
+  Eigen::Matrix3d cov;
+  bool tested = false;
+  if (prev != nullptr && node->linked && static_cast<int>(node->tdcp.size()) >= options_.static_min_tdcp) {
+    // Displacement from the previous estimate: -e_j . dp + (c dt_j - c dt_i) = d - (|s_j - p_i| - |s_i - p_i|).
+    std::array<int, kNumClockGroups> column;
+    column.fill(-1);
+    int n_clocks = 0;
+    for (const Node::Tdcp& t : node->tdcp) {
+      const int g = ClockGroup(node->set.meas[t.index].sat.system());
+      if (column[g] < 0) column[g] = 3 + n_clocks++;
+    }
+    const int n = static_cast<int>(node->tdcp.size());
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, 3 + n_clocks);
+    Eigen::VectorXd b(n), sigma(n);
+    int rows = 0;
+    for (const Node::Tdcp& t : node->tdcp) {
+      double d = 0.0, s = 0.0;
+      if (!TdcpTerms(*prev, *node, t, &d, &s)) continue;
+      const Eigen::Vector3d& si = prev->set.meas[t.prev_index].sat_pos_rx_frame_m;
+      const Eigen::Vector3d& sj = node->set.meas[t.index].sat_pos_rx_frame_m;
+      a.block<1, 3>(rows, 0) = -(sj - p_prev).normalized().transpose();
+      a(rows, column[ClockGroup(node->set.meas[t.index].sat.system())]) = 1.0;
+      b[rows] = d - ((sj - p_prev).norm() - (si - p_prev).norm());
+      sigma[rows] = s;
+      ++rows;
+    }
+    Eigen::VectorXd x;
+    Eigen::MatrixXd c;
+    if (rows >= options_.static_min_tdcp && rows > 3 + n_clocks &&
+        RobustLeastSquares(a.topRows(rows), b.head(rows), sigma.head(rows), &x, &c)) {
+      v = x.head<3>() / node->dt_s;
+      cov = c.topLeftCorner<3, 3>() / (node->dt_s * node->dt_s);
+      tested = true;
+    }
+  }
+  if (!tested && options_.use_doppler && node->dop.size() >= 5) {
+    // Velocity and drift from the Dopplers: -h . v + c ddt = -k0.
+    const int n = static_cast<int>(node->dop.size());
+    Eigen::MatrixXd a(n, 4);
+    Eigen::VectorXd b(n), sigma(n);
+    for (int i = 0; i < n; ++i) {
+      const Node::Doppler& d = node->dop[i];
+      const DopplerFactor f(d.sat_m, d.sat_vel_mps, node->lin_m, d.range_rate_mps, d.sigma_mps);
+      a.block<1, 3>(i, 0) = -f.h().transpose();
+      a(i, 3) = 1.0;
+      b[i] = -f.k0();
+      sigma[i] = d.sigma_mps;
+    }
+    Eigen::VectorXd x;
+    Eigen::MatrixXd c;
+    if (RobustLeastSquares(a, b, sigma, &x, &c)) {
+      v = x.head<3>();
+      cov = c.topLeftCorner<3, 3>();
+      tested = true;
+    }
+  }
+  if (!tested) return;
+  // Standing: slower than the threshold and the test able to tell (3 sigma
+  // of the speed below the threshold).
+  node->test_speed_mps = v.norm();
+  const double sigma_speed = std::sqrt(std::max(0.0, cov.trace()));
+  node->stationary = node->test_speed_mps < options_.static_speed_mps && sigma_speed < options_.static_speed_mps;
+}
+
+bool GraphCore::Initialize(Node* node, const Node* prev, TdcpStats* stats) const {
   const double dt = prev != nullptr ? node->set.time - prev->set.time : 0.0;
   node->dt_s = dt;
   node->linked = prev != nullptr && dt > 0.0 && dt <= options_.max_link_dt_s &&
@@ -169,6 +355,11 @@ bool GraphCore::Initialize(Node* node, const Node* prev) const {
   node->since_pr_s = !node->pr.empty() ? 0.0
                      : node->linked    ? prev->since_pr_s + dt
                                        : std::numeric_limits<double>::infinity();
+  SelectTdcp(node, prev, stats);
+  if (options_.use_motion && options_.motion == MotionModel::kAuto) {
+    TestStationary(node, prev);
+    node->static_link = node->linked && node->stationary && prev != nullptr && prev->stationary;
+  }
   return true;
 }
 
@@ -188,9 +379,23 @@ void GraphCore::AddLinkFactors(ceres::Problem* problem, Node* prev, Node* node) 
   if (!node->linked) return;
   if (options_.use_motion) {
     const Eigen::Matrix3d r_enu_ecef = RotationEnuFromEcef(EcefToLlh(node->lin_m));
-    problem->AddResidualBlock(MotionFactor::Create(node->dt_s, r_enu_ecef, options_.accel_psd_h_m2ps3,
-                                                   options_.accel_psd_v_m2ps3, options_.motion == MotionModel::kStatic),
-                              nullptr, prev->pos, prev->vel, node->pos, node->vel);
+    // motion auto: static between two epochs the zero-velocity test finds standing.
+    const bool auto_static = options_.motion == MotionModel::kAuto && node->static_link;
+    const bool is_static = options_.motion == MotionModel::kStatic || auto_static;
+    problem->AddResidualBlock(
+        MotionFactor::Create(node->dt_s, r_enu_ecef, auto_static ? options_.static_psd_h_m2ps : options_.accel_psd_h_m2ps3,
+                             auto_static ? options_.static_psd_v_m2ps : options_.accel_psd_v_m2ps3, is_static),
+        motion_loss_.get(), prev->pos, prev->vel, node->pos, node->vel);
+  }
+  // Carrier-phase time differences (tdcp_factor.h): the satellite clock,
+  // troposphere and broadcast ionosphere changes at the current geometry.
+  for (const Node::Tdcp& t : node->tdcp) {
+    const int g = ClockGroup(node->set.meas[t.index].sat.system());
+    double d = 0.0, sigma = 0.0;
+    if (!prev->has_clock[g] || !node->has_clock[g] || !TdcpTerms(*prev, *node, t, &d, &sigma)) continue;
+    problem->AddResidualBlock(TdcpFactor::Create(prev->set.meas[t.prev_index].sat_pos_rx_frame_m,
+                                                 node->set.meas[t.index].sat_pos_rx_frame_m, d, sigma),
+                              tdcp_loss_.get(), prev->pos, &prev->clock[g], node->pos, &node->clock[g]);
   }
   if (options_.use_clock) {
     problem->AddResidualBlock(ClockDriftFactor::Create(node->dt_s, options_.clock_drift_psd_m2ps3), nullptr,
@@ -283,6 +488,9 @@ GraphEpochSolution GraphCore::Report(const Node& node) const {
   out.clock_drift_mps = HasDrift() ? node.drift[0] : 0.0;
   out.num_doppler_used = static_cast<int>(node.dop.size());
   out.clock_jump = node.clock_jump;
+  out.stationary = node.stationary;
+  out.test_speed_mps = node.test_speed_mps;
+  out.num_tdcp_used = static_cast<int>(node.tdcp.size());
 
   const int n = static_cast<int>(node.set.meas.size());
   s.sats.resize(n);
@@ -597,7 +805,7 @@ std::vector<GraphEpochSolution> WindowSolver::AddEpoch(const MeasurementSet& set
   node->set = set;
   node->snapshot = snapshot;
   Node* prev = window_.empty() ? nullptr : window_.back().get();
-  if (!core_.Initialize(node.get(), prev)) {
+  if (!core_.Initialize(node.get(), prev, &tdcp_stats_)) {
     Restart(&out);
     out.push_back(GraphCore::Unsolved(set, snapshot, "no initial fix (snapshot: " + snapshot.status + ")"));
     return out;
@@ -628,7 +836,8 @@ BatchSolver::BatchSolver(const GraphOptions& options, const NavData& nav, const 
     : options_(options), nav_(&nav), mopt_(mopt) {}
 
 std::vector<GraphEpochSolution> BatchSolver::Solve(const std::vector<MeasurementSet>& sets,
-                                                   const std::vector<EpochSolution>& snapshots) const {
+                                                   const std::vector<EpochSolution>& snapshots,
+                                                   TdcpStats* tdcp_stats) const {
   // Initialisation: a real-time window pass, keeping every node.
   GraphOptions wopt = options_;
   wopt.smoothed_output = false;
@@ -643,6 +852,7 @@ std::vector<GraphEpochSolution> BatchSolver::Solve(const std::vector<Measurement
     if (window.NumNodes() > before) node_of[i] = window.NumNodes() - 1;
   }
   window.ArchiveWindow();
+  if (tdcp_stats != nullptr) *tdcp_stats = window.tdcp_stats();
   std::vector<std::unique_ptr<Node>>& nodes = *window.archive();
   if (nodes.empty()) return out;
   GraphCore core(options_, *nav_, mopt_);

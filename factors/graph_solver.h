@@ -14,6 +14,8 @@
 
 #include <array>
 #include <deque>
+#include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +33,16 @@ class Problem;
 
 namespace skygraph {
 
+// Carrier-phase time differences over a run (summary.json "tdcp").
+struct TdcpStats {
+  int candidates = 0;      // satellite pairs of consecutive epochs with carrier phase on both
+  int used = 0;            // of them, entered as TDCP factors
+  int slips_lli = 0;       // rejected: loss of lock (LLI bit 0)
+  int slips_half_cycle = 0;  // rejected: the half-cycle flag (LLI bit 1) changed
+  int slips_doppler = 0;   // rejected: phase change against the Doppler prediction
+  std::map<SatId, int> slips;  // all rejections per satellite
+};
+
 // One epoch's estimate: the snapshot solution's fields plus the dynamics.
 struct GraphEpochSolution {
   EpochSolution sol;  // position, covariance (window: marginal; fgo: that of the real-time pass), clocks, counts, sats
@@ -39,6 +51,9 @@ struct GraphEpochSolution {
   bool velocity_estimated = false;
   int num_doppler_used = 0;
   bool clock_jump = false;         // a receiver clock jump was detected before this epoch
+  bool stationary = false;         // the zero-velocity test found the receiver standing (motion auto)
+  double test_speed_mps = 0.0;     // the speed of that test (NaN: not testable)
+  int num_tdcp_used = 0;           // carrier-phase differences to the previous epoch
 };
 
 namespace graph_internal {
@@ -59,11 +74,17 @@ struct Node {
     double range_rate_mps;
     double sigma_mps;
   };
+  // A satellite tracked without a slip since the previous node.
+  struct Tdcp {
+    int prev_index;  // into the previous node's set.meas
+    int index;       // into set.meas
+  };
   MeasurementSet set;
   EpochSolution snapshot;
   Eigen::Vector3d lin_m = Eigen::Vector3d::Zero();
   std::vector<Pseudorange> pr;
   std::vector<Doppler> dop;
+  std::vector<Tdcp> tdcp;
   std::vector<Rejection> rejection;   // per set.meas
   std::vector<double> sigma_m;        // per set.meas: pseudorange sigma used (0 when not used)
   std::array<bool, kNumClockGroups> has_clock{};
@@ -77,6 +98,9 @@ struct Node {
   double dt_s = 0.0;         // time since the previous node
   bool clock_jump = false;   // no clock factors to the previous node
   bool start = false;        // first node of a graph segment: start priors
+  bool stationary = false;   // zero-velocity test (motion auto)
+  double test_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  bool static_link = false;  // motion auto: static model to the previous node (both stationary)
   double start_drift = 0.0;  // mean of the drift prior
   double since_pr_s = 0.0;   // time since the last node with pseudoranges (0 when this one has some)
   // Results.
@@ -102,9 +126,10 @@ class GraphCore {
   bool HasVelocity() const { return options_.use_doppler || options_.use_motion; }
   bool HasDrift() const { return options_.use_doppler || options_.use_clock; }
   // Initialises a node from its snapshot and the previous node (nullptr: none):
-  // link, linearisation point, geometry, factor terms, initial state.
+  // link, linearisation point, geometry, factor terms, initial state, the
+  // carrier phases tracked without a slip since prev (counted in stats).
   // Returns false when the node cannot enter the graph (no initial fix).
-  bool Initialize(Node* node, const Node* prev) const;
+  bool Initialize(Node* node, const Node* prev, TdcpStats* stats) const;
   // Recomputes geometry and factor terms at the node's current position.
   void Prepare(Node* node, const Node* prev) const;
   void AddNodeFactors(ceres::Problem* problem, Node* node) const;
@@ -122,7 +147,16 @@ class GraphCore {
   const NavData* nav_;
   MeasurementOptions mopt_;
   SnapshotSolver weighting_;  // eq. (8) variance and the wls_esf selection masks
+  // The cycle-slip tests of the pairs (prev, node): LLI, half cycle, Doppler.
+  void SelectTdcp(Node* node, const Node* prev, TdcpStats* stats) const;
+  // The zero-velocity test: the velocity from the TDCP displacement to prev
+  // (static_min_tdcp pairs at least), else from the Dopplers.
+  void TestStationary(Node* node, const Node* prev) const;
+  // The TDCP factor's phase difference d and sigma of a pair (tdcp_factor.h).
+  bool TdcpTerms(const Node& prev, const Node& node, const Node::Tdcp& t, double* d_m, double* sigma_m) const;
   std::unique_ptr<ceres::LossFunction> loss_;
+  std::unique_ptr<ceres::LossFunction> tdcp_loss_;
+  std::unique_ptr<ceres::LossFunction> motion_loss_;
 };
 
 }  // namespace graph_internal
@@ -146,6 +180,7 @@ class WindowSolver {
   void ArchiveWindow();
   // Nodes that entered the graph so far (archived + in the window).
   int NumNodes() const { return nodes_added_; }
+  const TdcpStats& tdcp_stats() const { return tdcp_stats_; }
 
  private:
   void Solve();
@@ -157,15 +192,18 @@ class WindowSolver {
   std::unique_ptr<graph_internal::MarginalPrior> prior_;  // on window_.front()
   bool archive_ = false;
   int nodes_added_ = 0;
+  TdcpStats tdcp_stats_;
   std::vector<std::unique_ptr<graph_internal::Node>> archived_;
 };
 
 class BatchSolver {
  public:
   BatchSolver(const GraphOptions& options, const NavData& nav, const MeasurementOptions& measurement_options);
-  // One solution per input epoch, in order. sets and snapshots have the same size.
+  // One solution per input epoch, in order. sets and snapshots have the same
+  // size. tdcp_stats (optional) receives the carrier-phase statistics.
   std::vector<GraphEpochSolution> Solve(const std::vector<MeasurementSet>& sets,
-                                        const std::vector<EpochSolution>& snapshots) const;
+                                        const std::vector<EpochSolution>& snapshots,
+                                        TdcpStats* tdcp_stats = nullptr) const;
   const GraphOptions& options() const { return options_; }
 
  private:

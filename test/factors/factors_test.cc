@@ -16,6 +16,7 @@
 #include "factors/motion_factor.h"
 #include "factors/prior_factor.h"
 #include "factors/pseudorange_factor.h"
+#include "factors/tdcp_factor.h"
 #include "test/support/synthetic_sky.h"
 
 namespace skygraph {
@@ -150,6 +151,50 @@ TEST(DopplerFactor, DegenerateReceiverAtSatellite) {
 }
 
 const Eigen::Matrix3d kRenu = RotationEnuFromEcef(EcefToLlh(kRx));
+
+// TDCP: the phase difference of a satellite moving from kSat to kSat2
+// while the receiver moves by dp and its clock by dclk.
+const Eigen::Vector3d kSat2 = kSat + Eigen::Vector3d(2500.0, 1200.0, -900.0);
+
+TEST(TdcpFactor, ZeroAtTruth) {
+  const Eigen::Vector3d p_i = kRx, p_j = kRx + Eigen::Vector3d(8.0, -3.0, 0.5);
+  const double clk_i = 1234.5, clk_j = 1297.1;
+  const double d = (kSat2 - p_j).norm() - (kSat - p_i).norm() + clk_j - clk_i;
+  std::unique_ptr<ceres::CostFunction> f(TdcpFactor::Create(kSat, kSat2, d, 0.02));
+  EXPECT_NEAR(Eval(*f, {V(p_i), {clk_i}, V(p_j), {clk_j}})[0], 0.0, 1e-6);
+}
+
+TEST(TdcpFactor, HandValue) {
+  // Satellite fixed 20,000 km along x; the receiver moves 1 m toward it
+  // (range -1 m), its clock by +3 m; measured 1.5 m: (-1 + 3 - 1.5) / 0.5 = 1.
+  const Eigen::Vector3d sat(2.0e7, 0, 0);
+  std::unique_ptr<ceres::CostFunction> f(TdcpFactor::Create(sat, sat, 1.5, 0.5));
+  EXPECT_NEAR(Eval(*f, {{0, 0, 0}, {10.0}, {1.0, 0, 0}, {13.0}})[0], 1.0, 1e-9);
+  // The ambiguity and constant biases cancel: a common clock offset leaves it unchanged.
+  EXPECT_NEAR(Eval(*f, {{0, 0, 0}, {510.0}, {1.0, 0, 0}, {513.0}})[0], 1.0, 1e-9);
+}
+
+TEST(TdcpFactor, Jacobian) {
+  // (sigma 1: with the 1 mm step of the central differences a smaller sigma
+  // amplifies the rounding of the 2e7 m ranges beyond the tolerance)
+  std::unique_ptr<ceres::CostFunction> f(TdcpFactor::Create(kSat, kSat2, 5.0, 1.0));
+  CheckJacobian(*f, {V(kRx + Eigen::Vector3d(1, 2, 3)), {7.0}, V(kRx + Eigen::Vector3d(4, -1, 2)), {9.0}}, 1e-6);
+}
+
+TEST(TdcpFactor, SigmaScaling) {
+  const std::vector<std::vector<double>> x = {V(kRx), {0.0}, V(kRx + Eigen::Vector3d(1, 1, 1)), {0.2}};
+  std::unique_ptr<ceres::CostFunction> f1(TdcpFactor::Create(kSat, kSat2, 0.7, 0.01));
+  std::unique_ptr<ceres::CostFunction> f5(TdcpFactor::Create(kSat, kSat2, 0.7, 0.05));
+  EXPECT_NEAR(Eval(*f5, x)[0], Eval(*f1, x)[0] / 5.0, 1e-9);
+  EXPECT_GT(std::abs(Eval(*f1, x)[0]), 1.0);
+}
+
+TEST(TdcpFactor, DegenerateReceiverAtSatellite) {
+  std::unique_ptr<ceres::CostFunction> f(TdcpFactor::Create(kSat, kSat, 0.0, 0.01));
+  std::vector<std::vector<double>> j;
+  EXPECT_TRUE(AllFinite(Eval(*f, {V(kSat), {0.0}, V(kSat), {0.0}}, &j)));
+  for (const auto& block : j) EXPECT_TRUE(AllFinite(block));
+}
 
 TEST(MotionFactor, ZeroAtTruthConstantVelocity) {
   const Eigen::Vector3d p(kRx), v(10, -5, 1);

@@ -1,8 +1,9 @@
 // Named synthetic fixture of the factor-graph tests and bench: a receiver
 // driving a loop at Hong Kong (10 m/s, turns), ~20 satellites fixed in the
-// ECEF frame of reception, pseudoranges and Dopplers that follow the factor
-// models exactly plus seeded Gaussian noise (no atmosphere, no satellite
-// clock), a GPS and a BeiDou receiver clock with a common drift.
+// ECEF frame of reception, pseudoranges, Dopplers and carrier phases that
+// follow the factor models exactly plus seeded Gaussian noise (no
+// atmosphere, no satellite clock; the phase with an integer ambiguity per
+// satellite), a GPS and a BeiDou receiver clock with a common drift.
 #pragma once
 
 #include <cmath>
@@ -31,6 +32,9 @@ struct DriveOptions {
   double speed_mps = 10.0;
   double pr_sigma_m = 1.0;        // pseudorange noise (times sqrt of the eq. (8) factor's elevation part)
   double doppler_sigma_mps = 0.1;
+  double phase_sigma_m = 0.003;   // carrier-phase noise; < 0: no carrier phase
+  int stand_from = -1;            // the receiver stands still from this epoch (-1: never)...
+  int stand_epochs = 0;           // ...for this many epochs
   int num_sats = 20;
   unsigned seed = 7;
 };
@@ -63,12 +67,16 @@ inline std::vector<DriveEpoch> MakeDrive(const DriveOptions& o) {
   }
   constexpr double kW = kOmegaEarthGps_radps / kSpeedOfLight_mps;
   std::vector<DriveEpoch> out;
+  double arc_m = 0.0;  // distance driven along the circle
   for (int k = 0; k < o.epochs; ++k) {
     const double t = k * o.dt_s;
-    // A circle of radius 200 m: velocity tangent, constant speed.
-    const double radius = 200.0, w = o.speed_mps / radius;
-    const Eigen::Vector3d p_enu(radius * std::sin(w * t), radius * (1.0 - std::cos(w * t)), 0.0);
-    const Eigen::Vector3d v_enu(o.speed_mps * std::cos(w * t), o.speed_mps * std::sin(w * t), 0.0);
+    const bool standing = k >= o.stand_from && k < o.stand_from + o.stand_epochs;
+    if (k > 0 && !(k - 1 >= o.stand_from && k - 1 < o.stand_from + o.stand_epochs)) arc_m += o.speed_mps * o.dt_s;
+    // A circle of radius 200 m: velocity tangent, constant speed (0 while standing).
+    const double radius = 200.0, a = arc_m / radius;
+    const double speed = standing ? 0.0 : o.speed_mps;
+    const Eigen::Vector3d p_enu(radius * std::sin(a), radius * (1.0 - std::cos(a)), 0.0);
+    const Eigen::Vector3d v_enu(speed * std::cos(a), speed * std::sin(a), 0.0);
     DriveEpoch e;
     e.pos_m = origin + r_ecef_enu * p_enu;
     e.vel_mps = r_ecef_enu * v_enu;
@@ -97,6 +105,12 @@ inline std::vector<DriveEpoch> MakeDrive(const DriveOptions& o) {
       const double rr = -los.dot(e.vel_mps) + e.drift_mps + kW * (s.y() * e.vel_mps.x() - s.x() * e.vel_mps.y()) +
                         o.doppler_sigma_mps * unit(rng);
       m.doppler_hz = -rr * m.frequency_hz / kSpeedOfLight_mps;
+      if (o.phase_sigma_m >= 0.0) {
+        const double lambda = kSpeedOfLight_mps / m.frequency_hz;
+        const double ambiguity_cycles = 1000.0 * (static_cast<double>(i) + 1.0);
+        m.carrier_cycles = (range + (bds ? e.clock_bds_m : e.clock_gps_m) + o.phase_sigma_m * unit(rng)) / lambda +
+                           ambiguity_cycles;
+      }
       e.set.meas.push_back(m);
     }
     out.push_back(std::move(e));
