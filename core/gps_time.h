@@ -43,6 +43,11 @@ class GpsTime {
   // Calendar date and time in UTC <-> GPST (leap seconds applied).
   static GpsTime FromUtc(const CalendarTime& utc);
   CalendarTime ToUtc() const;
+  // UTC as seconds and nanoseconds since 1970-01-01 00:00:00 UTC without
+  // leap seconds (POSIX/ROS time stamps) -> GPST, with the given
+  // GPST - UTC offset in seconds (from a navigation header or
+  // LeapSecondsAtUnixUtc). Exact to the resolution of tow.
+  static GpsTime FromUnixUtc(int64_t unix_s, int64_t nsec, int gpst_minus_utc_s);
   // BeiDou time (week, seconds of week) <-> GPST.
   static GpsTime FromBdt(int bdt_week, double bdt_sow_s);
   void ToBdt(int* bdt_week, double* bdt_sow_s) const;
@@ -79,9 +84,26 @@ class GpsTime {
   double tow_s_ = 0.0;  // in [0, 604800)
 };
 
+// Time fields as a file gives them. Readers check them with these before
+// converting (GpsTime's arithmetic assumes sane values) and refuse others
+// with a "file:line" message.
+// A calendar time readers accept: year 1980-2200, a real date, hour 0-23,
+// minute 0-59, 0 <= second < 61 (a leap second).
+bool IsValidCalendar(const CalendarTime& cal);
+// GPS week and seconds of week of a text table (CSV, RTKLIB .pos): *t and
+// true when week is a whole number in [0, kMaxGpsWeek] (up to 2200-12-31)
+// and 0 <= tow_s <= 604800; false for anything else (non-finite, fractional,
+// negative, out of range).
+inline constexpr int kMaxGpsWeek = 11530;
+bool GpsTimeFromWeekTow(double week, double tow_s, GpsTime* t);
+
 // GPST - UTC in seconds at a given UTC calendar time (table of IERS leap
 // seconds, 1981 to 2017; constant afterwards).
 int LeapSecondsAtUtc(const CalendarTime& utc);
+// The same for a POSIX time (seconds since 1970-01-01 UTC).
+int LeapSecondsAtUnixUtc(int64_t unix_s);
+// POSIX seconds of the GPS epoch 1980-01-06 00:00:00 UTC.
+inline constexpr int64_t kUnixSecondsAtGpsEpoch = 315964800;
 // Days since 1970-01-01 of a proleptic Gregorian date.
 int64_t DaysFromCivil(int year, int month, int day);
 // Day of year (1..366) of a calendar date.
