@@ -44,7 +44,7 @@ struct GraphOptions {
                                           // model does not expect), 0: none
   // Zero-velocity test of motion auto: the epoch's velocity from its TDCP
   // displacements (at least static_min_tdcp of them), else from its Dopplers.
-  double static_speed_mps = 0.1;          // below this speed (and within 3 sigma of 0) the receiver stands
+  double static_speed_mps = 0.1;          // below this tested speed (and its a-posteriori sigma below it) it stands, m/s
   int static_min_tdcp = 5;                // TDCP pairs needed to test with the carrier phase
   double static_psd_h_m2ps = 1e-4;        // static links: horizontal position random walk PSD, m^2/s
   double static_psd_v_m2ps = 1e-4;        // static links: vertical, m^2/s

@@ -193,7 +193,11 @@ namespace {
 
 // Weighted least squares x = argmin |W^1/2 (A x - b)| with one pass that
 // drops residuals beyond 4 sigma (an undetected slip, an NLOS Doppler).
-// Returns false when the system is singular; cov is (A^T W A)^-1.
+// Returns false when the system is singular; cov is (A^T W A)^-1 scaled by
+// the a-posteriori variance factor (the whitened residuals' sum of squares
+// over the degrees of freedom) when there are any: the a-priori sigmas of
+// the urban eq. (8) weighting are far larger than a standing receiver's
+// scatter.
 bool RobustLeastSquares(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& sigma,
                         Eigen::VectorXd* x, Eigen::MatrixXd* cov) {
   Eigen::VectorXd w = sigma.cwiseInverse().cwiseAbs2();
@@ -214,6 +218,15 @@ bool RobustLeastSquares(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, cons
     }
     if (dropped == 0 || a.rows() - dropped < a.cols() + 1) break;
   }
+  int used = 0;
+  double chi2 = 0.0;
+  const Eigen::VectorXd r = a * *x - b;
+  for (int i = 0; i < r.size(); ++i) {
+    if (w[i] <= 0.0) continue;
+    ++used;
+    chi2 += w[i] * r[i] * r[i];
+  }
+  if (used > a.cols()) *cov *= chi2 / (used - a.cols());
   return x->allFinite() && cov->allFinite();
 }
 

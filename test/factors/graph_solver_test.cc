@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/constants.h"
 #include "core/snapshot_solver.h"
 #include "factors/graph_solver.h"
 #include "test/factors/synthetic_drive.h"
@@ -195,10 +196,103 @@ TEST(WindowSolver, ReceiverClockJumpIsDetected) {
   ASSERT_EQ(out.size(), log.sets.size());
   for (size_t i = 0; i < out.size(); ++i) {
     EXPECT_EQ(out[i].clock_jump, i == 20) << i;
-    EXPECT_TRUE(out[i].sol.usable) << i;
+    EXPECT_TRUE(out[i].sol.usable) << i << " " << out[i].sol.status;
     EXPECT_LT((out[i].sol.pos_ecef_m - log.drive[i].pos_m).norm(), 5.0) << i;
   }
   EXPECT_NEAR(out[25].sol.clock_m[0] - out[15].sol.clock_m[0], 1e-3 * kSpeedOfLight_mps + 600.0, 5.0);
+}
+
+Log MakeLog(const testing::DriveOptions& d) {
+  Log log;
+  log.drive = testing::MakeDrive(d);
+  Snapshots(&log);
+  return log;
+}
+
+TEST(WindowSolver, TdcpTightensTheTrackAndRejectsSlips) {
+  // Gaussian noise only, so no robust loss (with Cauchy 0.5 sigma the
+  // pseudoranges' own noise is partly treated as outliers).
+  testing::DriveOptions d;
+  d.epochs = 60;
+  d.seed = 13;
+  d.phase_sigma_m = 0.003;
+  Log log = MakeLog(d);
+  GraphOptions off = NoRobust();
+  off.use_tdcp = false;
+  GraphOptions on = NoRobust();
+  on.use_tdcp = true;
+  const auto r_off = RunWindow(off, log);
+  const NavData nav;
+  WindowSolver w(on, nav, testing::VacuumOptions());
+  std::vector<GraphEpochSolution> r_on;
+  for (size_t i = 0; i < log.sets.size(); ++i) {
+    for (auto& s : w.AddEpoch(log.sets[i], log.snapshots[i])) r_on.push_back(s);
+  }
+  for (auto& s : w.Flush()) r_on.push_back(s);
+  const double e_off = Rms3d(r_off, log), e_on = Rms3d(r_on, log);
+  std::printf("TDCP: RMS %.3f m without, %.3f m with (%d pairs used of %d)\n", e_off, e_on, w.tdcp_stats().used,
+              w.tdcp_stats().candidates);
+  EXPECT_LT(e_on, 0.8 * e_off);
+  // (A few pairs fail the 1-cycle Doppler test on the 0.1 m/s Doppler noise.)
+  EXPECT_GE(r_on[30].num_tdcp_used, 17);
+  EXPECT_EQ(r_off[30].num_tdcp_used, 0);
+  // Slips: +7 cycles on satellite 2 from epoch 30 on (no flag), the LLI
+  // bit on satellite 5 at epoch 40.
+  Log slipped = log;
+  const SatId s2 = slipped.drive[0].set.meas[2].sat, s5 = slipped.drive[0].set.meas[5].sat;
+  for (int k = 30; k < d.epochs; ++k) slipped.drive[k].set.meas[2].carrier_cycles += 7.0;
+  slipped.drive[40].set.meas[5].lli = 1;
+  Snapshots(&slipped);
+  WindowSolver ws(on, nav, testing::VacuumOptions());
+  std::vector<GraphEpochSolution> r_slip;
+  for (size_t i = 0; i < slipped.sets.size(); ++i) {
+    for (auto& s : ws.AddEpoch(slipped.sets[i], slipped.snapshots[i])) r_slip.push_back(s);
+  }
+  for (auto& s : ws.Flush()) r_slip.push_back(s);
+  const TdcpStats& t = ws.tdcp_stats();
+  EXPECT_EQ(t.slips_lli, 1);
+  EXPECT_GE(t.slips_doppler, 1);
+  ASSERT_EQ(t.slips.count(s2), 1u);
+  ASSERT_EQ(t.slips.count(s5), 1u);
+  EXPECT_GE(t.slips.at(s2), 1);
+  EXPECT_EQ(r_slip[30].num_tdcp_used, r_on[30].num_tdcp_used - 1);
+  EXPECT_EQ(r_slip[40].num_tdcp_used, r_on[40].num_tdcp_used - 1);
+  EXPECT_LT(Rms3d(r_slip, slipped), 1.1 * e_on);
+}
+
+TEST(WindowSolver, MotionAutoFindsTheStop) {
+  // 10 m/s, standing from epoch 30 to 59, then driving again.
+  testing::DriveOptions d;
+  d.epochs = 90;
+  d.stand_from = 30;
+  d.stand_epochs = 30;
+  d.seed = 17;
+  d.phase_sigma_m = 0.003;
+  const Log log = MakeLog(d);
+  GraphOptions cv;
+  GraphOptions automatic;
+  automatic.motion = MotionModel::kAuto;
+  const auto r_cv = RunWindow(cv, log), r_auto = RunWindow(automatic, log);
+  ASSERT_EQ(r_auto.size(), log.sets.size());
+  int standing_found = 0, moving_found = 0;
+  double sq_cv = 0.0, sq_auto = 0.0;
+  for (int k = 0; k < d.epochs; ++k) {
+    const bool standing = k >= 31 && k < 60;  // (epoch 30: the car arrives)
+    if (standing) {
+      standing_found += r_auto[k].stationary ? 1 : 0;
+      sq_cv += (r_cv[k].sol.pos_ecef_m - log.drive[k].pos_m).squaredNorm();
+      sq_auto += (r_auto[k].sol.pos_ecef_m - log.drive[k].pos_m).squaredNorm();
+    } else if (k < 29 || k > 61) {
+      moving_found += r_auto[k].stationary ? 1 : 0;
+    }
+    EXPECT_FALSE(r_cv[k].stationary);
+  }
+  std::printf("motion auto: %d of 29 standing epochs found, %d moving ones called standing; standing RMS %.3f m "
+              "(cv %.3f m)\n",
+              standing_found, moving_found, std::sqrt(sq_auto / 29), std::sqrt(sq_cv / 29));
+  EXPECT_GE(standing_found, 25);
+  EXPECT_EQ(moving_found, 0);
+  EXPECT_LT(sq_auto, sq_cv);
 }
 
 TEST(GraphOptions, DefaultIsValidAndChecksFields) {

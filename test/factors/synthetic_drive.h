@@ -32,7 +32,7 @@ struct DriveOptions {
   double speed_mps = 10.0;
   double pr_sigma_m = 1.0;        // pseudorange noise (times sqrt of the eq. (8) factor's elevation part)
   double doppler_sigma_mps = 0.1;
-  double phase_sigma_m = 0.003;   // carrier-phase noise; < 0: no carrier phase
+  double phase_sigma_m = -1.0;    // carrier-phase noise (0.003: a good receiver); < 0: no carrier phase
   int stand_from = -1;            // the receiver stands still from this epoch (-1: never)...
   int stand_epochs = 0;           // ...for this many epochs
   int num_sats = 20;
@@ -53,6 +53,7 @@ inline std::vector<SkySat> TwentySats() {
 
 inline std::vector<DriveEpoch> MakeDrive(const DriveOptions& o) {
   std::mt19937 rng(o.seed);
+  std::mt19937 phase_rng(o.seed + 1000);  // its own stream: the code and Doppler noise do not depend on the phase
   std::normal_distribution<double> unit(0.0, 1.0);
   const Eigen::Vector3d origin = HongKongEcef();
   const Llh llh0 = EcefToLlh(origin);
@@ -108,7 +109,7 @@ inline std::vector<DriveEpoch> MakeDrive(const DriveOptions& o) {
       if (o.phase_sigma_m >= 0.0) {
         const double lambda = kSpeedOfLight_mps / m.frequency_hz;
         const double ambiguity_cycles = 1000.0 * (static_cast<double>(i) + 1.0);
-        m.carrier_cycles = (range + (bds ? e.clock_bds_m : e.clock_gps_m) + o.phase_sigma_m * unit(rng)) / lambda +
+        m.carrier_cycles = (range + (bds ? e.clock_bds_m : e.clock_gps_m) + o.phase_sigma_m * unit(phase_rng)) / lambda +
                            ambiguity_cycles;
       }
       e.set.meas.push_back(m);
