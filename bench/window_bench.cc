@@ -37,6 +37,7 @@ struct Prepared {
 Prepared Prepare(int epochs) {
   testing::DriveOptions d;
   d.epochs = epochs;
+  d.phase_sigma_m = 0.003;  // carrier phase: the default graph has TDCP factors
   const auto drive = testing::MakeDrive(d);
   const NavData nav;
   const MeasurementOptions mopt = testing::VacuumOptions();
@@ -60,11 +61,12 @@ double Percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
 
-std::vector<double> WindowTimes(const Prepared& p, int window, bool covariance) {
+std::vector<double> WindowTimes(const Prepared& p, int window, bool covariance, bool tdcp = true) {
   const NavData nav;
   GraphOptions o;
   o.window_epochs = window;
   o.compute_covariance = covariance;
+  o.use_tdcp = tdcp;
   WindowSolver w(o, nav, testing::VacuumOptions());
   std::vector<double> ms;
   for (size_t i = 0; i < p.sets.size(); ++i) {
@@ -85,6 +87,10 @@ void PrintFigures() {
     std::printf("window%d_epoch_p95_cpu_ms: %.3f\n", window, Percentile(ms, 0.95));
     const std::vector<double> nc = WindowTimes(p, window, false);
     std::printf("window%d_epoch_median_cpu_ms_no_covariance: %.3f\n", window, Percentile(nc, 0.5));
+    // The reference of the same run: the same window without TDCP factors.
+    const double no_tdcp = Percentile(WindowTimes(p, window, true, false), 0.5);
+    std::printf("window%d_epoch_median_cpu_ms_no_tdcp: %.3f (TDCP / no TDCP: %.2f)\n", window, no_tdcp,
+                Percentile(ms, 0.5) / no_tdcp);
   }
   const NavData nav;
   GraphOptions o;
