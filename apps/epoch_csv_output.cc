@@ -1,5 +1,6 @@
 // <mode>.csv: one row per epoch, usable or not (columns in
 // docs/skygraph_solve.md); graph modes append their dynamics columns.
+#include <cmath>
 #include <string>
 
 #include "apps/solution_output.h"
@@ -85,7 +86,10 @@ void EpochCsvOutput::Write(const ModeEpoch& epoch, const std::optional<TruthErro
     for (int i = 0; i < 3; ++i) fixed(v_enu[i], 4);
     fixed(g.clock_drift_mps, 4);
     integer(g.num_doppler_used);
-    AppendInt(&l, g.clock_jump ? 1 : 0);
+    integer(g.clock_jump ? 1 : 0);
+    integer(g.num_tdcp_used);
+    integer(g.stationary ? 1 : 0);
+    if (std::isfinite(g.test_speed_mps)) AppendFixed(&l, g.test_speed_mps, 4);
   }
   // The error's east and north parts and the horizontal covariance (ENU at the solution).
   l += ',';
@@ -116,7 +120,7 @@ Result<std::unique_ptr<SolutionOutput>> OpenEpochCsvOutput(const OutputTarget& t
              f);
   if (target.has_dynamics) {
     std::fputs(",vel_x_mps,vel_y_mps,vel_z_mps,vel_e_mps,vel_n_mps,vel_u_mps,clock_drift_mps,num_doppler_used,"
-               "clock_jump",
+               "clock_jump,num_tdcp_used,stationary,test_speed_mps",
                f);
   }
   std::fputs(",error_e_m,error_n_m,cov_ee_m2,cov_en_m2,cov_nn_m2", f);

@@ -38,7 +38,7 @@ std::vector<ModeEpoch> BatchSolveMode::AddEpoch(MeasurementSet* set) {
 }
 
 std::vector<ModeEpoch> BatchSolveMode::Finish() {
-  std::vector<ModeEpoch> out = FromGraphs(batch_.Solve(sets_, snapshots_));
+  std::vector<ModeEpoch> out = FromGraphs(batch_.Solve(sets_, snapshots_, &tdcp_stats_));
   sets_.clear();
   snapshots_.clear();
   return out;

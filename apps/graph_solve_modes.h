@@ -19,6 +19,7 @@ class WindowSolveMode : public SolveMode {
   std::vector<ModeEpoch> Finish() override;
   bool has_dynamics() const override { return true; }
   const Eigen::Vector3d& position() const override { return init_.position(); }
+  std::optional<TdcpStats> tdcp_stats() const override { return window_.tdcp_stats(); }
 
  private:
   ChainedSnapshotSolver init_;
@@ -33,10 +34,12 @@ class BatchSolveMode : public SolveMode {
   std::vector<ModeEpoch> Finish() override;                       // solves the log
   bool has_dynamics() const override { return true; }
   const Eigen::Vector3d& position() const override { return init_.position(); }
+  std::optional<TdcpStats> tdcp_stats() const override { return tdcp_stats_; }
 
  private:
   ChainedSnapshotSolver init_;
   BatchSolver batch_;
+  TdcpStats tdcp_stats_;  // of the last Finish
   std::vector<MeasurementSet> sets_;  // the log kept in memory
   std::vector<EpochSolution> snapshots_;
 };

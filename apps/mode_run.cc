@@ -54,7 +54,9 @@ Result<ModeSummary> ModeRun::Finish() {
     const Status st = output->Close();
     if (!st.ok()) return st;
   }
-  return stats_.Summary(name_);
+  ModeSummary summary = stats_.Summary(name_);
+  summary.tdcp = mode_->tdcp_stats();
+  return summary;
 }
 
 void ModeRun::Record(const std::vector<ModeEpoch>& epochs) {

@@ -23,6 +23,14 @@ nlohmann::ordered_json ModeJson(const ModeSummary& m, bool has_truth) {
     j["pct_3d_below_30m"] = m.pct_3d_below_30m;
     j["pct_3d_above_40m"] = m.pct_3d_above_40m;
   }
+  if (m.tdcp) {
+    const TdcpStats& t = *m.tdcp;
+    nlohmann::ordered_json slips = nlohmann::ordered_json::object();
+    for (const auto& [sat, n] : t.slips) slips[sat.ToString()] = n;
+    j["tdcp"] = {{"candidates", t.candidates},     {"used", t.used},
+                 {"slips_lli", t.slips_lli},       {"slips_half_cycle", t.slips_half_cycle},
+                 {"slips_doppler", t.slips_doppler}, {"slips", slips}};
+  }
   j["solver_time_s"] = m.time_s;
   return j;
 }
@@ -40,7 +48,13 @@ nlohmann::ordered_json SummaryJson(const RunSummary& s) {
                 {"nav_records", s.nav_stats.records},
                 {"nav_records_skipped", s.nav_stats.records_skipped},
                 {"nlos_marks_applied", s.nlos_marks_applied},
-                {"nlos_marks_unmatched", s.nlos_marks_unmatched}};
+                {"nlos_marks_unmatched", s.nlos_marks_unmatched},
+                {"iono_source", IonoSourceName(s.iono_source)},
+                {"iono_file", s.iono_file},
+                {"iono_fallback_steps", s.nav_stats.iono_fallback_steps},
+                {"bds_iono_source", IonoSourceName(s.bds_iono_source)},
+                {"nav_ion_records", s.nav_stats.ion_records},
+                {"dual_iono_restarts", s.dual_iono_restarts}};
   const InputFaults& f = s.faults;
   j["faults"] = {{"epochs_out_of_order", f.epochs_out_of_order},
                  {"receiver_clock_jumps", f.receiver_clock_jumps},

@@ -4,6 +4,7 @@
 // every key and its unit) and the one-screen table.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "core/rinex_obs.h"
 #include "core/solution_io.h"
 #include "core/status.h"
+#include "factors/graph_solver.h"
 
 namespace skygraph {
 
@@ -32,6 +34,7 @@ struct ModeSummary {
   double pct_3d_below_30m = 0.0;
   double pct_3d_above_40m = 0.0;
   double time_s = 0.0;            // solver time of this mode
+  std::optional<TdcpStats> tdcp;  // graph modes: carrier-phase pairs and cycle slips (summary.json "tdcp")
 };
 
 struct RunSummary {
@@ -47,6 +50,12 @@ struct RunSummary {
   NlosScore nlos;                 // marks vs blocked.csv (summary.json "nlos")
   InputFaults faults;             // summary.json "faults"
   bool has_truth = false;
+  // Ionosphere coefficients (summary.json input.iono_source, ...): where the
+  // GPS and BeiDou Klobuchar coefficients came from (ReadRinexNavFiles).
+  IonoSource iono_source = IonoSource::kNone;
+  std::string iono_file;
+  IonoSource bds_iono_source = IonoSource::kNone;
+  int dual_iono_restarts = 0;     // --iono=auto: smoothing restarted after a jump of the dual-frequency delay
   double read_time_s = 0.0;
   double total_time_s = 0.0;
 };

@@ -10,6 +10,7 @@
 
 #include "apps/lidar_nlos.h"
 #include "core/measurement.h"
+#include "core/observation.h"
 #include "core/progress.h"
 #include "core/sat_id.h"
 #include "core/snapshot_solver.h"
@@ -23,6 +24,7 @@ struct SolveConfig {
   std::vector<std::string> nav_paths;
   std::vector<std::string> modes{"ls", "ls_esf", "wls_esf", "wls_esf_ne"};  // SolveModeNames() (apps/solve_mode.h)
   MeasurementOptions measurement;
+  ObsCodePriority obs_codes;           // signals read from the observation file (second: dual-frequency ionosphere)
   SnapshotOptions snapshot;            // mode is set per run; weighting applies to wls_* modes
   GraphOptions graph;                  // fgo/window modes; masks and weighting are taken from `snapshot`,
                                        // nlos_exclusion is set by the *_ne modes

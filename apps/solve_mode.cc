@@ -55,7 +55,8 @@ const ModeEntry* Find(const std::string& name) {
 }  // namespace
 
 ModeEpoch FromGraph(const GraphEpochSolution& g) {
-  return ModeEpoch{g.sol, EpochDynamics{g.vel_ecef_mps, g.clock_drift_mps, g.num_doppler_used, g.clock_jump}};
+  return ModeEpoch{g.sol, EpochDynamics{g.vel_ecef_mps, g.clock_drift_mps, g.num_doppler_used, g.clock_jump,
+                                        g.num_tdcp_used, g.stationary, g.test_speed_mps}};
 }
 
 std::vector<std::string> SolveModeNames() {

@@ -27,6 +27,9 @@ struct EpochDynamics {
   double clock_drift_mps = 0.0;  // c * receiver clock drift
   int num_doppler_used = 0;
   bool clock_jump = false;       // a receiver clock jump was detected before this epoch
+  int num_tdcp_used = 0;         // carrier-phase differences to the previous epoch
+  bool stationary = false;       // the zero-velocity test found the receiver standing (--motion=auto)
+  double test_speed_mps = 0.0;   // the speed of that test (NaN: not tested)
 };
 
 // One epoch's final estimate of a mode.
@@ -51,6 +54,8 @@ class SolveMode {
   virtual bool has_dynamics() const = 0;
   // Where its next epoch starts: the last usable fix, else the start position.
   virtual const Eigen::Vector3d& position() const = 0;
+  // Graph modes: the carrier-phase pairs and cycle slips so far (after Finish: of the run).
+  virtual std::optional<TdcpStats> tdcp_stats() const { return std::nullopt; }
 };
 
 // The names SolveConfig::modes accepts, in the order of the documentation.

@@ -30,6 +30,9 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
     if (!checks.InOrder(epoch)) continue;  // duplicated or backwards: counted
     // Transmission time, satellite position and clock, group delay of every tracked satellite.
     MeasurementSet set = BuildMeasurementSet(epoch, run.nav, config.measurement);
+    // --iono=auto: the smoothed dual-frequency delays calibrate the broadcast
+    // model, evaluated where the first mode last was.
+    if (run.dual_iono) run.dual_iono->Apply(&set, run.nav, config.measurement, run.modes.front()->mode().position());
     checks.Count(set);
     if (run.lidar) {
       // The nearest scan's buses (Algorithm 1, eq. (1)-(3), extended as in

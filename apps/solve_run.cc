@@ -11,7 +11,10 @@ Result<std::unique_ptr<SolveRun>> OpenSolveRun(const SolveConfig& config, RinexN
   if (run->nav.NumKepler() + run->nav.NumGlonass() == 0) {
     return R::Error(config.nav_paths.front() + ": no usable ephemeris in the navigation file(s)");
   }
-  auto obs = RinexObsReader::Open(config.obs_path);
+  if (config.measurement.iono == IonoModel::kAuto) {
+    run->dual_iono = std::make_unique<DualFrequencyIonosphere>(config.measurement.dual_iono);
+  }
+  auto obs = RinexObsReader::Open(config.obs_path, config.obs_codes);
   if (!obs.ok()) return obs.status();
   run->obs = std::move(obs.value());
   const Eigen::Vector3d& start = run->obs->header().approx_position_ecef_m;  // where the modes start
@@ -41,6 +44,10 @@ Result<std::unique_ptr<SolveRun>> OpenSolveRun(const SolveConfig& config, RinexN
 
 Status SolveRun::Finish(RunSummary* summary, InputFaults* faults) {
   summary->obs_stats = obs->stats();
+  summary->iono_source = nav.gps_iono_source;
+  summary->iono_file = nav.gps_iono_file;
+  summary->bds_iono_source = nav.bds_iono_source;
+  if (dual_iono) summary->dual_iono_restarts = dual_iono->restarts();
   if (lidar) {
     lidar->CountUnused(faults);
     const Status st = lidar->Close();

@@ -15,6 +15,7 @@
 #include "apps/mode_run.h"
 #include "apps/run_summary.h"
 #include "apps/solve_config.h"
+#include "core/measurement.h"
 #include "core/rinex_nav.h"
 #include "core/rinex_obs.h"
 
@@ -27,6 +28,7 @@ struct SolveRun {
   std::shared_ptr<const Truth> truth;       // config.truth (a streamed truth.csv is read as the modes ask)
   ListedMarks listed;                 // --exclude_sats, --nlos_file
   std::unique_ptr<LidarMarks> lidar;  // nullptr without LiDAR marks
+  std::unique_ptr<DualFrequencyIonosphere> dual_iono;  // --iono=auto, else nullptr
   std::vector<std::unique_ptr<ModeRun>> modes;
 
   // The modes' last estimates, every output closed, the run's counts in

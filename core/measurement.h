@@ -46,6 +46,7 @@ enum class Rejection : uint8_t {
   kCn0Mask,
   kNlos,
   kBadValue,
+  kNoSecondFrequency,  // --iono=iono_free: no code on a second band
 };
 const char* RejectionName(Rejection rejection);
 
@@ -58,6 +59,36 @@ struct Measurement {
   double pseudorange_m = kMissing;
   double doppler_hz = kMissing;
   double cn0_dbhz = kMissing;
+  double carrier_cycles = kMissing;  // carrier phase of the tracked signal, cycles
+  int lli = 0;                       // its loss-of-lock indicator (bit 0 lost lock, bit 1 half-cycle ambiguity)
+  // Second frequency (dual-frequency ionosphere): code, band, carrier
+  // frequency, pseudorange and C/N0; empty / kMissing without one.
+  std::string code2;
+  Band band2 = Band::kUnknown;
+  double frequency2_hz = 0.0;
+  double pseudorange2_m = kMissing;
+  double cn0_2_dbhz = kMissing;
+  // Slant ionospheric delay on the tracked band from the two codes (m),
+  //   I = (P2 - P1 - c (T2 - T1)) / (gamma - 1),   gamma = (f1 / f2)^2,
+  // with T1, T2 the group delays of the two signals; NaN without a second
+  // code. P1 - c T1 - I is the ionosphere-free code combination (minus its
+  // group delay). DualFrequencyIonosphere replaces it by a smoothed value.
+  double iono_dual_m = kMissing;
+  // Variance of iono_dual_m as a fraction of the single-epoch one: 1 for
+  // the plain combination, lower after smoothing (the leverage of the fit).
+  double iono_dual_noise = 1.0;
+  // Variance of the smoothed iono_dual_m (m^2): the leverage times the
+  // scatter of the delays about the fitted line; NaN when not smoothed.
+  double iono_dual_var_m2 = kMissing;
+  int iono_dual_samples = 0;  // delays in the smoothing fit
+  bool iono_from_dual = false;     // UpdateGeometry: iono_m is iono_dual_m (iono_free; auto without calibration)
+  double iono_klobuchar_m = 0.0;   // the broadcast model's delay on the tracked band (UpdateGeometry)
+  // --iono=auto with calibration (DualFrequencyIonosphere): the broadcast
+  // model scaled and shifted, iono = iono_scale K + iono_bias_m;
+  // iono_var_m2 is the variance of that delay (NaN: not calibrated).
+  double iono_scale = 1.0;
+  double iono_bias_m = 0.0;
+  double iono_var_m2 = kMissing;
   // Satellite at transmission time (ECEF of that instant, before the Earth
   // rotation during the signal flight).
   GpsTime transmit_time;
@@ -94,12 +125,49 @@ struct MeasurementSet {
   Eigen::Vector3d atmosphere_at_ecef_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
-enum class IonoModel { kNone, kKlobuchar };
-// Which satellite group delays are applied for the tracked signal.
-//   icd:       GPS/QZSS TGD, Galileo BGD of the message family (I/NAV E5b/E1,
-//              F/NAV E5a/E1), BeiDou TGD1 (B1I) / TGD2 (B2I).
-//   rtklib243: as RTKLIB 2.4.3 b34: GPS/QZSS TGD, Galileo BGD E5a/E1 for every message, BeiDou TGD1/TGD2.
+// Ionosphere of the pseudoranges (docs/snapshot_solvers.md):
+//   none       no correction;
+//   klobuchar  broadcast Klobuchar (GPS coefficients, BeiDou's own for BeiDou);
+//   iono_free  the dual-frequency code combination (P1 - c T1 - I with the
+//              single-epoch I above); satellites without a second code are
+//              rejected (no_second_frequency), as RTKLIB's dual-freq option;
+//   auto       the broadcast model calibrated by the dual-frequency codes
+//              (DualFrequencyIonosphere): the two codes' delays, smoothed in
+//              time, scale and shift Klobuchar per clock group (a Kalman
+//              filter over the log), for every satellite of the group, with
+//              or without a second code; the scale only when it departs
+//              significantly from 1. Without calibration: each satellite's
+//              smoothed delay where it has two codes, Klobuchar for the rest.
+enum class IonoModel { kNone, kKlobuchar, kIonoFree, kAuto };
+const char* IonoModelName(IonoModel model);
+bool ParseIonoModel(const std::string& text, IonoModel* model);
+// Which satellite group delays are applied (docs/conventions.md, "Group
+// delays"). Each signal's delay T is relative to the reference of the
+// broadcast clock; a single-frequency user subtracts c T, the
+// dual-frequency ionosphere takes the delays of both signals.
+//   icd:       GPS/QZSS TGD (L1), gamma TGD (L2), TGD (L5, no ISC); Galileo
+//              BGD of the message family (I/NAV: E1/E5b clock, F/NAV:
+//              E1/E5a clock); BeiDou TGD1 (B1I), TGD2 (B2I), 0 (B3I, the
+//              clock's reference).
+//   rtklib243: as RTKLIB 2.4.3 b34 (measured with Debian's rnx2rtkp): as icd,
+//              but every Galileo message is treated as I/NAV (BGD E5b/E1).
 enum class GroupDelayModel { kIcd, kRtklib243 };
+
+// Smoothing of the dual-frequency ionosphere (--iono=auto).
+struct DualFrequencyIonosphereOptions {
+  double window_s = 120.0;  // a line is fitted to each satellite's delays over this past span, s (0: no smoothing)
+  double max_gap_s = 60.0;  // a longer gap in a satellite's delays restarts its fit, s (2 epochs of 30 s data)
+  double max_jump_m = 5.0;  // a delay this far from the fit's prediction restarts it (code jump, multipath), m
+  double min_span_s = 10.0; // a fit spanning less time (or of fewer than 5 delays) has no known variance, s
+  // Calibrate the broadcast model to the smoothed delays (below); false:
+  // each dual-frequency satellite's smoothed delay as it is, Klobuchar for the others.
+  bool calibrate = true;
+  double scale_sigma = 0.5;            // prior of the model's scale: 1 +- this (Klobuchar removes about half)
+  double scale_psd_per_s = 1e-5;       // random walk of the scale, 1/s (0.19 in an hour)
+  double bias_psd_m2ps = 1e-4;         // random walk of the receiver's inter-frequency bias, m^2/s
+  double min_elevation_deg = 20.0;     // satellites below this do not calibrate (multipath of both codes), deg
+  std::string Validate() const;
+};
 
 struct MeasurementOptions {
   std::array<bool, kNumSystems> systems{true, true, true, true, true, false, false};  // G R E C J S I
@@ -109,6 +177,7 @@ struct MeasurementOptions {
   bool troposphere = true;       // Saastamoinen
   TroposphereOptions tropo;
   GroupDelayModel group_delay = GroupDelayModel::kIcd;
+  DualFrequencyIonosphereOptions dual_iono;  // --iono=auto
   std::string Validate() const;
 };
 
@@ -134,5 +203,71 @@ void UpdateGeometry(const Eigen::Vector3d& receiver_ecef, const NavData& nav, co
 int ClockGroup(GnssSystem system);
 inline constexpr int kNumClockGroups = 6;  // GPS(+QZSS), GLONASS, Galileo, BeiDou, SBAS, IRNSS
 const char* ClockGroupName(int group);
+
+// The dual-frequency ionosphere of --iono=auto.
+//
+// Smoothing: for each satellite, a straight line fitted by least squares to
+// its delays iono_dual_m of the last window_s seconds, evaluated at the
+// epoch (causal). The slant delay changes smoothly (a few cm a minute), the
+// code noise of the single-epoch delay (about 2.2 sigma of the L1 code for
+// GPS L1/L2) does not, so the fit keeps the delay and removes most of the
+// noise. iono_dual_noise becomes the fit's leverage at the epoch (its
+// variance over the single-epoch one), iono_dual_var_m2 the leverage times
+// the scatter of the delays about the line (known once the fit spans
+// min_span_s and 5 delays). A gap longer than max_gap_s, a change of the
+// second code, or a delay more than max_jump_m from the fit restart the
+// satellite.
+//
+// Calibration (options.calibrate): the smoothed delays of a clock group
+// are, with K_s the broadcast model's delay at the receiver,
+//   I_s = alpha K_s + b + e_s
+// alpha (the model's scale, prior 1 +- scale_sigma, a slow random walk) and
+// b (the receiver's inter-frequency bias between the two codes, common to
+// the group, a slow random walk) are a Kalman filter over the log; each
+// epoch's smoothed delay counts with its variance times the number of
+// epochs in its fit (the fits of consecutive epochs share their data), and
+// only satellites above min_elevation_deg count (multipath of two codes).
+// Every satellite of the group, with or without a second code, gets
+// alpha K + b, alpha only when it departs from 1 by more than
+// kScaleSignificance standard deviations (b then conditioned on alpha = 1;
+// b itself goes into the group's clock). iono_var_m2 is the variance of
+// that delay.
+inline constexpr double kScaleSignificance = 3.0;
+class DualFrequencyIonosphere {
+ public:
+  explicit DualFrequencyIonosphere(const DualFrequencyIonosphereOptions& options = {});
+  // Smooths iono_dual_m of every measurement of the epoch that has one; with
+  // calibration, sets iono_scale, iono_bias_m and iono_var_m2 of every
+  // measurement, the broadcast model evaluated at approx_ecef (the last
+  // solution: the model varies over kilometres).
+  void Apply(MeasurementSet* set, const NavData& nav = NavData(), const MeasurementOptions& options = {},
+             const Eigen::Vector3d& approx_ecef = Eigen::Vector3d::Zero());
+  int restarts() const { return restarts_; }  // fits restarted after a jump (not counting gaps or new satellites)
+  // The calibration of a clock group: scale, bias (m) and their standard deviations.
+  struct Calibration {
+    bool active = false;
+    double scale = 1.0, bias_m = 0.0;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    GpsTime time;
+  };
+  const Calibration& calibration(int clock_group) const { return calibration_[clock_group]; }
+
+ private:
+  struct Sample {
+    GpsTime time;
+    double iono_m;
+  };
+  struct Track {
+    std::string code2;
+    std::vector<Sample> samples;  // oldest first, within window_s of the last
+  };
+  void Calibrate(MeasurementSet* set, const NavData& nav, const MeasurementOptions& options,
+                 const Eigen::Vector3d& approx_ecef);
+  DualFrequencyIonosphereOptions options_;
+  std::array<Track, kMaxSatIndex> tracks_;
+  std::array<Calibration, kNumClockGroups> calibration_;
+  int restarts_ = 0;
+};
+
 
 }  // namespace skygraph

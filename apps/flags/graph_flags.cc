@@ -25,18 +25,42 @@ const FlagGroup<GraphOptions>& GraphFlags() {
           Field("doppler_sigma_mps", "graph modes: sigma of a factor-1 Doppler range rate (eq. (8) scaled), m/s",
                 &G::doppler_sigma_mps),
           Custom<G, std::string>(
-              "motion", "graph modes: motion model between epochs: cv (constant velocity), static, none",
+              "motion",
+              "graph modes: motion model between epochs: cv (constant velocity), static, auto (cv, static where a "
+              "zero-velocity test finds the receiver standing), none",
               [](const G& o) { return o.use_motion ? std::string(MotionModelName(o.motion)) : std::string("none"); },
               [](const std::string& text, G* o) {
                 o->use_motion = text != "none";
                 if (o->use_motion && !ParseMotionModel(text, &o->motion)) {
-                  return Status::Error("expected cv, static or none");
+                  return Status::Error("expected cv, static, auto or none");
                 }
                 return Status::Ok();
               }),
           Field("accel_psd_h", "graph modes: horizontal acceleration PSD, m^2/s^3 (static: random walk PSD)",
                 &G::accel_psd_h_m2ps3),
           Field("accel_psd_v", "graph modes: vertical acceleration PSD, m^2/s^3", &G::accel_psd_v_m2ps3),
+          Field("motion_robust_scale",
+                "graph modes: Cauchy scale on the motion factors (manoeuvres the model does not expect), 0: none",
+                &G::motion_robust_scale),
+          Field("static_speed_mps", "graph modes, --motion=auto: the receiver stands below this tested speed, m/s",
+                &G::static_speed_mps),
+          Field("static_min_tdcp",
+                "graph modes, --motion=auto: carrier-phase pairs needed to test the speed with TDCP (else Doppler)",
+                &G::static_min_tdcp),
+          Field("static_psd_h", "graph modes, --motion=auto: horizontal position random walk PSD of static links, m^2/s",
+                &G::static_psd_h_m2ps),
+          Field("static_psd_v", "graph modes, --motion=auto: vertical position random walk PSD of static links, m^2/s",
+                &G::static_psd_v_m2ps),
+          Field("tdcp", "graph modes: time-differenced carrier-phase factors between consecutive epochs",
+                &G::use_tdcp),
+          Field("tdcp_sigma_m", "graph modes: sigma of a factor-1 (eq. (8)) carrier-phase difference, m",
+                &G::tdcp_sigma_m),
+          Field("tdcp_robust_scale", "graph modes: Cauchy scale on TDCP residuals, sigmas", &G::tdcp_robust_scale),
+          Field("tdcp_slip_cycles",
+                "graph modes: cycle-slip threshold on the phase change against the Doppler prediction, cycles per "
+                "second of epoch interval",
+                &G::tdcp_slip_cycles),
+          Field("tdcp_max_dt_s", "graph modes: no TDCP factor across a longer epoch interval, s", &G::tdcp_max_dt_s),
           Field("clock_model", "graph modes: clock and clock-drift factors between epochs", &G::use_clock),
           Field("clock_psd", "graph modes: receiver clock (and inter-system bias) random walk PSD, m^2/s",
                 &G::clock_psd_m2ps),

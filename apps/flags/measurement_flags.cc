@@ -45,10 +45,23 @@ const FlagGroup<MeasurementOptions>& MeasurementFlags() {
       "measurement", "measurement model (core/measurement.h MeasurementOptions)",
       {
           Custom<M, std::string>("systems", "satellite systems to use: G R E C J", Systems, SetSystems),
-          Choice("iono", "ionosphere model: klobuchar or none",
-                 std::vector<std::pair<std::string, IonoModel>>{{"klobuchar", IonoModel::kKlobuchar},
-                                                                {"none", IonoModel::kNone}},
+          Choice("iono",
+                 "ionosphere: klobuchar, none, iono_free (dual-frequency code combination; satellites without a "
+                 "second code are left out) or auto (the dual-frequency delays, smoothed over --iono_smoothing_s, "
+                 "calibrate the broadcast model for every satellite; docs/snapshot_solvers.md)",
+                 IonoModelName, {IonoModel::kKlobuchar, IonoModel::kNone, IonoModel::kIonoFree, IonoModel::kAuto},
                  &M::iono),
+          Field("iono_smoothing_s",
+                "--iono=auto: span of the line fitted to each satellite's dual-frequency delay, s (0: none)",
+                &M::dual_iono, &DualFrequencyIonosphereOptions::window_s),
+          Field("iono_min_span_s",
+                "--iono=auto: time a satellite's fit must span (and 5 delays) before it calibrates the broadcast "
+                "model, s",
+                &M::dual_iono, &DualFrequencyIonosphereOptions::min_span_s),
+          Field("iono_calibrate",
+                "--iono=auto: scale the broadcast model to the dual-frequency delays (false: each satellite's own "
+                "smoothed delay, Klobuchar for the rest)",
+                &M::dual_iono, &DualFrequencyIonosphereOptions::calibrate),
           Switch("beidou_iono", "Klobuchar coefficients for BeiDou: bds (its own when the nav file has them) or gps",
                  &M::beidou_klobuchar, "bds", "gps"),
           Switch("tropo", "troposphere model: saastamoinen or none", &M::troposphere, "saastamoinen", "none"),

@@ -63,6 +63,20 @@ const FlagGroup<SolveConfig>& SolveRunFlags() {
                 }
                 return Status::Ok();
               }),
+          Custom<S, std::string>(
+              "second_frequency",
+              "second code of the dual-frequency ionosphere: default (GPS L2 then L5, GLONASS G2, Galileo E5a then "
+              "E5b, BeiDou B3I then B2I) or rtklib243 (L2, G2, E5b, B2I: rnx2rtkp's l1+l2)",
+              [](const S& o) {
+                return std::string(o.obs_codes.second == ObsCodePriority::Rtklib243SecondCodes() ? "rtklib243"
+                                                                                                  : "default");
+              },
+              [](const std::string& text, S* o) {
+                if (text == "rtklib243") o->obs_codes.second = ObsCodePriority::Rtklib243SecondCodes();
+                else if (text == "default") o->obs_codes.second = ObsCodePriority::DefaultSecondCodes();
+                else return Status::Error("expected default or rtklib243");
+                return Status::Ok();
+              }),
           Field("max_epochs", "stop after this many epochs (0: all)", &S::max_epochs),
       });
   return group;

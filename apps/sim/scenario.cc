@@ -290,6 +290,7 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
       {"multipath_max_elevation_deg", &o->multipath_max_elevation_deg},
       {"multipath_amplitude", &o->multipath_amplitude}, {"correlator_spacing_chips", &o->correlator_spacing_chips},
       {"sisre_m", &o->sisre_m}, {"iono_error_fraction", &o->iono_error_fraction},
+      {"iono_truth_scale", &o->iono_truth_scale},
       {"tropo_temperature_c", &o->tropo_temperature_c}, {"tropo_pressure_hpa", &o->tropo_pressure_hpa},
       {"tropo_humidity", &o->tropo_humidity}};
   const auto it = doubles.find(name);
@@ -310,6 +311,8 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
     if (!ToInt(value, &o->start_gps_week)) return bad("an integer GPS week");
   } else if (name == "lidar_keep_every") {
     if (!ToInt(value, &o->lidar_keep_every)) return bad("an integer");
+  } else if (name == "second_frequency") {
+    if (!ParseBool(value, &o->second_frequency)) return bad("true or false");
   } else if (name == "lidar" || name == "lidar_distortion" || name == "lidar_time_field") {
     bool* b = name == "lidar" ? &o->lidar : (name == "lidar_distortion" ? &o->lidar_distortion : &o->lidar_time_field);
     if (!ParseBool(value, b)) return bad("true or false");
@@ -504,6 +507,8 @@ std::string ScenarioOptions::Validate() const {
       {"sisre_m", sisre_m >= 0.0, "must be >= 0 m", sisre_m},
       {"iono_error_fraction", iono_error_fraction >= 0.0 && iono_error_fraction < 1.0, "must be in [0, 1)",
        iono_error_fraction},
+      {"iono_truth_scale", iono_truth_scale >= 0.0 && iono_truth_scale <= 10.0, "must be in [0, 10]",
+       iono_truth_scale},
       {"tropo_humidity", tropo_humidity >= 0.0 && tropo_humidity <= 1.0, "must be in [0, 1]", tropo_humidity},
       {"tropo_pressure_hpa", tropo_pressure_hpa > 800.0 && tropo_pressure_hpa < 1100.0,
        "must be in (800, 1100) hPa", tropo_pressure_hpa},
@@ -588,6 +593,7 @@ std::string ScenarioOptions::ToFlags() const {
   add("rig_vehicle", rig_car ? "car" : "none");
   add("lidar_mount_x_m", Num(lidar_mount_x_m));
   add("lidar", lidar ? "true" : "false");
+  add("second_frequency", second_frequency ? "true" : "false");
   add("lidar_rate_hz", Num(lidar_rate_hz));
   add("lidar_keep_every", std::to_string(lidar_keep_every));
   add("lidar_azimuth_step_deg", Num(lidar_azimuth_step_deg));
@@ -622,7 +628,7 @@ std::string ScenarioOptions::ToFlags() const {
       {"doppler_sigma_mps", doppler_sigma_mps}, {"multipath_max_elevation_deg", multipath_max_elevation_deg},
       {"multipath_amplitude", multipath_amplitude}, {"correlator_spacing_chips", correlator_spacing_chips},
       {"sisre_m", sisre_m}, {"iono_error_fraction", iono_error_fraction},
-      {"tropo_temperature_c", tropo_temperature_c}, {"tropo_pressure_hpa", tropo_pressure_hpa},
+      {"iono_truth_scale", iono_truth_scale}, {"tropo_temperature_c", tropo_temperature_c}, {"tropo_pressure_hpa", tropo_pressure_hpa},
       {"tropo_humidity", tropo_humidity}};
   for (const auto& [n, v] : scalars) add(n, Num(v));
   if (family.enabled) s += FamilyText(family);
