@@ -40,7 +40,7 @@ DEFINE_string(cluster_method, "grid", "clusterer: grid (ours) or pcl (pcl::Eucli
 DEFINE_double(cluster_tolerance_m, 0.5, "Algorithm 1 search radius, metres");
 DEFINE_int32(min_cluster_points, 20, "smallest cluster kept, points");
 DEFINE_double(max_range_m, 60.0, "points farther (horizontally) are dropped, metres");
-DEFINE_string(ego_box_m, "-2.5,-2.5,-3,2.5,2.5,3", "the car's own returns: xmin,ymin,zmin,xmax,ymax,zmax in the LiDAR frame, metres");
+DEFINE_string(ego_box_m, "", "override rig.flags: the car's own returns, xmin,ymin,zmin,xmax,ymax,zmax in the LiDAR frame, metres (\"\": the log's, else none)");
 DEFINE_double(voxel_m, 0.0, "voxel grid edge before ground removal, metres (0: off)");
 DEFINE_double(ground_cell_m, 1.0, "ground grid cell, metres");
 DEFINE_double(ground_height_m, 0.25, "points this close above the local ground are ground, metres");
@@ -82,11 +82,15 @@ Result<LidarNlosOptions> OptionsFromFlags() {
   d.cluster.tolerance_m = static_cast<float>(FLAGS_cluster_tolerance_m);
   d.cluster.min_points = FLAGS_min_cluster_points;
   d.crop.max_range_m = static_cast<float>(FLAGS_max_range_m);
-  auto ego = ParseNumberList("ego_box_m", FLAGS_ego_box_m, 6);
-  if (!ego.ok()) return ego.status();
-  for (int i = 0; i < 3; ++i) {
-    d.crop.ego_min_m[i] = static_cast<float>(ego.value()[i]);
-    d.crop.ego_max_m[i] = static_cast<float>(ego.value()[i + 3]);
+  if (!FLAGS_ego_box_m.empty()) {
+    auto ego = ParseNumberList("ego_box_m", FLAGS_ego_box_m, 6);
+    if (!ego.ok()) return ego.status();
+    perception::AxisBox box;
+    for (int i = 0; i < 3; ++i) {
+      box.min_m[i] = static_cast<float>(ego.value()[i]);
+      box.max_m[i] = static_cast<float>(ego.value()[i + 3]);
+    }
+    d.crop.ego_box = box;
   }
   d.voxel_m = static_cast<float>(FLAGS_voxel_m);
   d.ground.cell_m = static_cast<float>(FLAGS_ground_cell_m);

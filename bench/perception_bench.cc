@@ -24,6 +24,7 @@
 
 #include "perception/bus_detector.h"
 #include "perception/scan_io.h"
+#include "test/perception/real_scans.h"
 
 namespace {
 
@@ -31,6 +32,7 @@ using namespace skygraph::perception;
 
 struct BenchScan {
   std::string name;
+  DetectorOptions options;  // the scan's sensor model and car footprint, as its rig.flags would give them
   Points points;
   float ground_z_m;  // for the baseline's height threshold (MANIFEST)
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
@@ -41,14 +43,15 @@ std::vector<BenchScan>& Scans() {
   return scans;
 }
 
-bool Load(const std::string& name, const std::string& relative, float ground_z, const std::string& laser_file = "",
-          int max_laser = 255) {
-  auto scan = ReadScan(std::string(SHARED_DATA_DIR) + "/" + relative);
+bool Load(const std::string& name, const skygraph::testing::RealScan& real, float ground_z,
+          const std::string& laser_file = "", int max_laser = 255) {
+  auto scan = ReadScan(std::string(SHARED_DATA_DIR) + "/" + real.pcd);
   if (!scan.ok()) {
     std::fprintf(stderr, "skipping %s: %s\n", name.c_str(), scan.message().c_str());
     return false;
   }
-  BenchScan b{name, {}, ground_z, pcl::PointCloud<pcl::PointXYZ>::Ptr(new pcl::PointCloud<pcl::PointXYZ>)};
+  BenchScan b{name, skygraph::testing::OptionsFor<DetectorOptions>(real), {}, ground_z,
+              pcl::PointCloud<pcl::PointXYZ>::Ptr(new pcl::PointCloud<pcl::PointXYZ>)};
   if (!laser_file.empty()) {
     std::ifstream in(std::string(SHARED_DATA_DIR) + "/" + laser_file, std::ios::binary);
     std::vector<unsigned char> laser((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -65,14 +68,14 @@ bool Load(const std::string& name, const std::string& relative, float ground_z, 
 }
 
 void BM_Full(benchmark::State& state, const BenchScan* s, ClusterMethod method) {
-  DetectorOptions o;
+  DetectorOptions o = s->options;
   o.cluster_method = method;
   BusDetector detector(o);
   for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
 }
 
 void BM_Cluster(benchmark::State& state, const BenchScan* s, ClusterMethod method) {
-  BusDetector detector{DetectorOptions()};
+  BusDetector detector{s->options};
   detector.Detect(s->points);
   const Points objects = detector.last_objects();
   for (auto _ : state) benchmark::DoNotOptimize(EuclideanClusters(objects, ClusterOptions(), method));
@@ -125,7 +128,7 @@ class MedianCollector : public benchmark::ConsoleReporter {
 
 // Same buses (count, centre within 1 cm, same size) from both clusterers.
 bool SameBuses(const BenchScan& s, int* buses) {
-  DetectorOptions og, op;
+  DetectorOptions og = s.options, op = s.options;
   op.cluster_method = ClusterMethod::kPcl;
   BusDetector dg(og), dp(op);
   const DetectionResult a = dg.Detect(s.points), b = dp.Detect(s.points);
@@ -141,11 +144,11 @@ bool SameBuses(const BenchScan& s, int* buses) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Load("av2_bus", "lidar/av2_adcf7d18_bus/315973157959879000.pcd", -0.35f);
-  Load("av2_upper_vlp32c", "lidar/av2_adcf7d18_bus/315973157959879000.pcd", -0.35f,
-       "lidar/av2_adcf7d18_bus/315973157959879000.laser_number.u8", 31);
-  Load("nuscenes_hdl32e", "lidar/nuscenes_demo_hdl32e/LIDAR_TOP_1532402927647951.pcd", -1.9f);
-  Load("kitti_000008", "lidar/kitti_000008_reduced/000008.pcd", -1.73f);
+  const auto& real = skygraph::testing::RealScans();
+  Load("av2_bus", real[0], -0.35f);
+  Load("av2_upper_vlp32c", real[0], -0.35f, "lidar/av2_adcf7d18_bus/315973157959879000.laser_number.u8", 31);
+  Load("nuscenes_hdl32e", real[1], -1.9f);
+  Load("kitti_000008", real[2], -1.73f);
   if (Scans().empty()) {
     std::fprintf(stderr, "no scan found under %s/lidar\n", SHARED_DATA_DIR);
     return 1;

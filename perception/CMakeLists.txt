@@ -9,7 +9,9 @@ add_library(skygraph_perception
   rig.cc
   scan_io.cc
   segmentation.cc
+  sensor_model.cc
   skyplot.cc
+  visibility.cc
 )
 target_include_directories(skygraph_perception PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(skygraph_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -1,12 +1,64 @@
 #include "perception/bus_detector.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace skygraph::perception {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// An edge in the shadow of something in front (or of the vehicle itself).
+bool InShadow(Cut c) { return c == Cut::kOccluder || c == Cut::kCrop; }
+
+// The point of the box's face nearer the sensor (the sensor at the origin),
+// on its centre line along the length.
+Eigen::Vector2d NearFacePoint(const OrientedBox& b, double face_min_width_m) {
+  const Eigen::Vector2d c = b.center_m.head<2>(), v = b.WidthAxis();
+  if (b.width_m < face_min_width_m) return c;
+  return c + (-c.dot(v) >= 0 ? 0.5 : -0.5) * b.width_m * v;
+}
+
+// Two pieces of one face: b lies past a's +length end, in the same
+// direction, with their faces nearer the sensor in line and a gap of at
+// most max_gap_m between them. Returns the length of the two together
+// along a's axis, or -1 when they are not in line.
+double AlignedLength(const OrientedBox& a, const OrientedBox& b, const FaceMergeOptions& m, double face_min_width_m) {
+  double dyaw = std::fmod(std::abs(a.yaw_rad - b.yaw_rad), kPi);
+  dyaw = std::min(dyaw, kPi - dyaw);
+  if (dyaw > m.max_yaw_deg * kDeg) return -1.0;
+  const Eigen::Vector2d ua = a.LengthAxis(), va = a.WidthAxis();
+  if (std::abs((NearFacePoint(b, face_min_width_m) - NearFacePoint(a, face_min_width_m)).dot(va)) > m.max_offset_m) {
+    return -1.0;
+  }
+  double blo = 1e9, bhi = -1e9;
+  for (const Eigen::Vector3d& c : b.Corners()) {
+    const double t = (c.head<2>() - a.center_m.head<2>()).dot(ua);
+    blo = std::min(blo, t);
+    bhi = std::max(bhi, t);
+  }
+  const double hl = 0.5 * a.length_m;
+  if (blo < 0.0) return -1.0;  // b on a's +u side only (each pair is tried both ways)
+  const double gap = blo - hl;
+  if (gap < -0.5 || gap > m.max_gap_m) return -1.0;
+  return std::max(hl, bhi) + hl;
+}
+
+}  // namespace
+
+std::string FaceMergeOptions::Validate() const {
+  if (!(max_yaw_deg >= 0.0 && max_yaw_deg < 45.0)) return "face merge: max_yaw_deg must be in [0, 45)";
+  if (!(max_offset_m >= 0.0 && max_gap_m >= 0.0)) return "face merge: max_offset_m and max_gap_m must be >= 0";
+  return "";
+}
 
 std::string DetectorOptions::Validate() const {
-  for (const std::string& v : {crop.Validate(), ground.Validate(), cluster.Validate(), box.Validate(), bus.Validate(),
-                               bus_size.Validate()}) {
+  if (!lidar_model.empty() && FindSensorModel(lidar_model) == nullptr) {
+    return "detector: unknown lidar_model '" + lidar_model + "' (" + SensorModelNames() + ")";
+  }
+  for (const std::string& v : {crop.Validate(), ground.Validate(), cluster.Validate(), box.Validate(),
+                               visibility.Validate(), merge.Validate(), bus.Validate(), bus_size.Validate()}) {
     if (!v.empty()) return v;
   }
   if (!(voxel_m >= 0.0f)) return "detector: voxel_m must be >= 0";
@@ -21,59 +73,239 @@ int DetectionResult::NumBuses() const {
   return n;
 }
 
-DetectionResult BusDetector::Detect(const Points& scan) {
+BusDetector::BusDetector(const DetectorOptions& options)
+    : options_(options),
+      sensor_(options.lidar_model.empty() || FindSensorModel(options.lidar_model) == nullptr
+                  ? &DefaultSensorModel()
+                  : FindSensorModel(options.lidar_model)),
+      crop_(options.crop),
+      image_(*sensor_, options.visibility.column_deg) {
+  if (!crop_.blind_radius_m) crop_.blind_radius_m = static_cast<float>(sensor_->blind_radius_m);
+}
+
+DetectionResult BusDetector::Detect(const Points& scan) { return Detect(scan, scan, {}); }
+
+Detection BusDetector::Measure(const std::vector<int>& c, const GroundModel& ground) const {
+  Detection d;
+  d.box = FitOrientedBox(objects_, c, options_.box);  // eq. (1)
+  d.points = static_cast<int>(c.size());
+  // Ground under the box: the lowest point around its footprint (the box hides the road under itself).
+  float x0 = 1e9f, x1 = -1e9f, y0 = 1e9f, y1 = -1e9f;
+  const std::vector<Eigen::Vector3d> corners = d.box.Corners();
+  for (int k = 0; k < 4; ++k) {
+    x0 = std::min(x0, static_cast<float>(corners[k].x()));
+    x1 = std::max(x1, static_cast<float>(corners[k].x()));
+    y0 = std::min(y0, static_cast<float>(corners[k].y()));
+    y1 = std::max(y1, static_cast<float>(corners[k].y()));
+  }
+  const float margin = options_.ground_margin_m;
+  // When no road is seen there (a bus beside the car: roof and bus hide it all), the
+  // scan's ground z0 raised by at most box_ground_slope per metre of range bounds it.
+  const double range_m = d.box.center_m.head<2>().norm();
+  d.ground_z_m = std::min({static_cast<double>(ground.At(static_cast<float>(d.box.center_m.x()),
+                                                         static_cast<float>(d.box.center_m.y()))),
+                           static_cast<double>(ground.LowestIn(x0 - margin, x1 + margin, y0 - margin, y1 + margin)),
+                           ground.z0_m + options_.box_ground_slope * range_m});
+  return d;
+}
+
+bool BusDetector::Screened(const Detection& d, const std::vector<int>& cluster, const Points& raw) const {
+  const BusClassOptions& o = options_.bus;
+  const double tol = o.size_tolerance_m;
+  if (d.points < 10 || d.box.width_m > o.max_width_m + tol || d.box.length_m > o.max_length_m + tol) return false;
+  if (d.box.length_m < options_.visibility.min_piece_length_m) return false;
+  const double top = d.box.TopZ() - d.ground_z_m, bottom = d.box.BottomZ() - d.ground_z_m;
+  if (top > o.max_height_m + tol || bottom > options_.visibility.max_hidden_bottom_m) return false;
+  if (top >= o.min_height_m - tol) return true;
+  // Too low to be a bus unless the top beam cuts it: any return above
+  // halfway between the two highest beams.
+  const int n = sensor_->beams();
+  const double e = n > 1 ? 0.5 * (sensor_->beam_elevation_rad[n - 1] + sensor_->beam_elevation_rad[n - 2])
+                         : sensor_->highest_rad();
+  const double t = std::tan(e), t2 = t * std::abs(t);
+  for (int i : cluster) {
+    const Eigen::Vector3f& p = raw[object_index_[i]];
+    if (static_cast<double>(p.z()) * std::abs(p.z()) >= t2 * (p.x() * p.x() + p.y() * p.y())) return true;
+  }
+  return false;
+}
+
+bool BusDetector::CouldBeBusAlone(const Detection& d) const {
+  const BusClassOptions& o = options_.bus;
+  const double tol = o.size_tolerance_m;
+  const double cut_length = o.cut_min_length_m > 0.0 ? o.cut_min_length_m : o.min_length_m;
+  if (d.box.length_m >= std::min(cut_length, o.min_length_m) - tol) return true;
+  return o.tall_min_height_m > 0.0 && d.box.TopZ() - d.ground_z_m >= o.tall_min_height_m &&
+         std::max(d.box.length_m, d.box.width_m) >= o.tall_min_width_m - tol;
+}
+
+void BusDetector::Analyse(const std::vector<int>& cluster, const CropOptions& crop, Detection* d) {
+  raw_scratch_.clear();
+  for (int i : cluster) raw_scratch_.push_back(object_index_[i]);
+  d->view = AnalyseCluster(sensor_scan_, image_, *sensor_, raw_scratch_, d->box, d->ground_z_m, crop,
+                           options_.visibility);
+}
+
+void BusDetector::Classify(Detection* d, const std::vector<int>& cluster) const {
+  // Extent along the box's two axes of its points 0.3-1.5 m above the ground (end-on rule).
+  const Eigen::Vector2d u = d->box.LengthAxis(), v = d->box.WidthAxis();
+  double ulo = 1e9, uhi = -1e9, vlo = 1e9, vhi = -1e9;
+  for (const int i : cluster) {
+    const Eigen::Vector3f& p = objects_[i];
+    const double h = p.z() - d->ground_z_m;
+    if (h < 0.3 || h > 1.5) continue;
+    const Eigen::Vector2d q(p.x(), p.y());
+    ulo = std::min(ulo, u.dot(q));
+    uhi = std::max(uhi, u.dot(q));
+    vlo = std::min(vlo, v.dot(q));
+    vhi = std::max(vhi, v.dot(q));
+  }
+  const double band_u = uhi >= ulo ? uhi - ulo : -1.0, band_v = vhi >= vlo ? vhi - vlo : -1.0;
+  const BusDecision decision = ClassifyBus(d->box, d->points, d->ground_z_m, d->view, options_.bus, band_u, band_v);  // eq. (2)-(3)
+  d->bus = decision.bus();
+  d->evidence = decision.evidence;
+  d->why_not_bus = decision.why_not;
+  if (!d->bus) return;
+  CutExtents cut;
+  cut.end_min = d->view.end_min != Cut::kNone;
+  cut.end_max = d->view.end_max != Cut::kNone;
+  cut.top = d->view.top == Cut::kTopBeam || !d->view.analysed;
+  cut.top_gap_m = d->view.top_gap_m;
+  cut.end_face = decision.end_face;
+  if (!d->view.analysed) cut.end_min = cut.end_max = true;
+  d->extended = ExtendBox(d->box, options_.bus_size, Eigen::Vector3d::Zero(), d->ground_z_m, cut);  // Fig. 2
+}
+
+void BusDetector::JoinFaces(const GroundModel& ground, const CropOptions& crop, std::vector<std::vector<int>>* members,
+                            DetectionResult* r) {
+  const FaceMergeOptions& m = options_.merge;
+  const double fmin = options_.visibility.face_min_width_m;
+  const double tol = options_.bus.size_tolerance_m;
+  std::vector<int> alive;
+  for (size_t i = 0; i < members->size(); ++i) {
+    if (!(*members)[i].empty()) alive.push_back(static_cast<int>(i));
+  }
+  std::vector<Detection> joined(members->size());
+  std::vector<bool> is_joined(members->size(), false);
+  const auto det = [&](int i) -> const Detection& { return is_joined[i] ? joined[i] : r->detections[i]; };
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (size_t ia = 0; ia < alive.size() && !merged; ++ia) {
+      for (size_t ib = 0; ib < alive.size() && !merged; ++ib) {
+        if (ia == ib) continue;
+        const int a = alive[ia], b = alive[ib];
+        const Detection &da = det(a), &db = det(b);
+        const double joined_length = AlignedLength(da.box, db.box, m, fmin);
+        if (joined_length < 0.0 || joined_length > options_.bus.max_length_m + tol) continue;
+        // The edges facing each other are cut by what stands in the gap.
+        const Eigen::Vector2d ub = db.box.LengthAxis();
+        const bool b_faces_min = (da.box.center_m - db.box.center_m).head<2>().dot(ub) < 0.0;
+        if (!InShadow(da.view.end_max) || !InShadow(b_faces_min ? db.view.end_min : db.view.end_max)) continue;
+        const SeenSize sa = SizeFromView(da.box, da.ground_z_m, da.view, options_.bus);
+        const SeenSize sb = SizeFromView(db.box, db.ground_z_m, db.view, options_.bus);
+        if (!sa.top_m.Meets(sb.top_m.lo, sb.top_m.hi)) continue;
+        std::vector<int>& ma = (*members)[a];
+        ma.insert(ma.end(), (*members)[b].begin(), (*members)[b].end());
+        (*members)[b].clear();
+        std::vector<int> points;
+        for (int k : ma) points.insert(points.end(), clusters_[k].begin(), clusters_[k].end());
+        std::sort(points.begin(), points.end());
+        Detection d = Measure(points, ground);
+        Analyse(points, crop, &d);
+        d.parts = ma;
+        joined[a] = std::move(d);
+        is_joined[a] = true;
+        alive.erase(alive.begin() + static_cast<long>(ib));
+        merged = true;
+      }
+    }
+  }
+  for (int a : alive) {
+    if (!is_joined[a]) continue;
+    Detection d = std::move(joined[a]);
+    std::sort(d.parts.begin(), d.parts.end());
+    std::vector<int> points;
+    for (int k : d.parts) points.insert(points.end(), clusters_[k].begin(), clusters_[k].end());
+    std::sort(points.begin(), points.end());
+    Classify(&d, points);
+    const std::string name = "part of face " + std::to_string(r->detections.size());
+    for (int k : d.parts) r->detections[k].why_not_bus = name;
+    r->detections.push_back(std::move(d));
+  }
+}
+
+DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const std::vector<uint16_t>& ring) {
   DetectionResult r;
   r.input_points = scan.size();
-  Crop(scan, options_.crop, &cropped_);
+  Crop(scan, crop_, &cropped_, &cropped_index_);
   r.cropped_points = cropped_.size();
   const Points* ground_input = &cropped_;
   if (options_.voxel_m > 0.0f) {
-    VoxelDownsample(cropped_, options_.voxel_m, &voxels_);
+    VoxelDownsample(cropped_, options_.voxel_m, &voxels_, &voxel_index_);
+    for (int& i : voxel_index_) i = cropped_index_[i];
     ground_input = &voxels_;
   }
-  const GroundModel ground = RemoveGround(*ground_input, options_.ground, options_.crop.max_range_m, &objects_);
+  const GroundModel ground =
+      RemoveGround(*ground_input, options_.ground, options_.crop.max_range_m, &objects_, &object_index_);
+  const std::vector<int>& input_index = options_.voxel_m > 0.0f ? voxel_index_ : cropped_index_;
+  for (int& i : object_index_) i = input_index[i];
   r.ground_z0_m = ground.z0_m;
   r.object_points = objects_.size();
   clusters_ = EuclideanClusters(objects_, options_.cluster, options_.cluster_method);  // Algorithm 1
   r.detections.reserve(clusters_.size());
-  for (const std::vector<int>& c : clusters_) {
-    Detection d;
-    d.box = FitOrientedBox(objects_, c, options_.box);  // eq. (1)
-    d.points = static_cast<int>(c.size());
-    // Ground under the box: the lowest point around its footprint (the box hides the road under itself).
-    float x0 = 1e9f, x1 = -1e9f, y0 = 1e9f, y1 = -1e9f;
-    const std::vector<Eigen::Vector3d> corners = d.box.Corners();
-    for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector3d& c = corners[k];
-      x0 = std::min(x0, static_cast<float>(c.x()));
-      x1 = std::max(x1, static_cast<float>(c.x()));
-      y0 = std::min(y0, static_cast<float>(c.y()));
-      y1 = std::max(y1, static_cast<float>(c.y()));
+  for (const std::vector<int>& c : clusters_) r.detections.push_back(Measure(c, ground));
+
+  // What the sensor cannot see of the bus-like clusters (visibility.h).
+  // Candidates: clusters that could be a bus alone, and pieces in line with
+  // another one that could make a bus together.
+  std::vector<std::vector<int>> members(clusters_.size());
+  std::vector<int> screened;
+  for (size_t i = 0; i < clusters_.size(); ++i) {
+    if (!Screened(r.detections[i], clusters_[i], raw)) continue;
+    screened.push_back(static_cast<int>(i));
+    if (CouldBeBusAlone(r.detections[i])) members[i] = {static_cast<int>(i)};
+  }
+  const double min_joined = std::min(options_.bus.cut_min_length_m > 0.0 ? options_.bus.cut_min_length_m
+                                                                          : options_.bus.min_length_m,
+                                     options_.bus.min_length_m) - options_.bus.size_tolerance_m;
+  for (int a : screened) {
+    for (int b : screened) {
+      if (a == b || (!members[a].empty() && !members[b].empty())) continue;
+      const double l = AlignedLength(r.detections[a].box, r.detections[b].box, options_.merge,
+                                     options_.visibility.face_min_width_m);
+      if (l < min_joined || l > options_.bus.max_length_m + options_.bus.size_tolerance_m) continue;
+      members[a] = {a};
+      members[b] = {b};
     }
-    const float margin = options_.ground_margin_m;
-    // When no road is seen there (a bus beside the car: roof and bus hide it all), the
-    // scan's ground z0 raised by at most box_ground_slope per metre of range bounds it.
-    const double range_m = d.box.center_m.head<2>().norm();
-    d.ground_z_m = std::min({static_cast<double>(ground.At(static_cast<float>(d.box.center_m.x()),
-                                                           static_cast<float>(d.box.center_m.y()))),
-                             static_cast<double>(ground.LowestIn(x0 - margin, x1 + margin, y0 - margin, y1 + margin)),
-                             ground.z0_m + options_.box_ground_slope * range_m});
-    // Extent across the box of its points 0.3-1.5 m above the ground (end-on rule).
-    const Eigen::Vector2d across = d.box.WidthAxis();
-    double lo = 1e9, hi = -1e9;
-    for (const int i : c) {
-      const Eigen::Vector3f& p = objects_[i];
-      const double h = p.z() - d.ground_z_m;
-      if (h < 0.3 || h > 1.5) continue;
-      const double a = across.dot(Eigen::Vector2d(p.x(), p.y()));
-      lo = std::min(lo, a);
-      hi = std::max(hi, a);
+  }
+  r.analysed = static_cast<int>(std::count_if(members.begin(), members.end(), [](const auto& m) { return !m.empty(); }));
+  if (r.analysed > 0) {
+    sensor_scan_.raw = &raw;
+    sensor_scan_.ring = &ring;
+    sensor_scan_.cropped_frame = &scan;
+    sensor_scan_.crop = &crop_;
+    sensor_scan_.kind.assign(raw.size(), SensorScan::kOther);
+    for (int i : object_index_) sensor_scan_.kind[i] = SensorScan::kObject;
+    const VisibilityOptions& vo = options_.visibility;
+    std::vector<float> limit(static_cast<size_t>(std::lround(360.0 / vo.column_deg)), 0.0f);
+    const double col_rad = 2.0 * kPi / static_cast<double>(limit.size());
+    for (size_t i = 0; i < members.size(); ++i) {
+      if (members[i].empty()) continue;
+      const Detection& d = r.detections[i];
+      const double range = std::max(0.5, d.box.center_m.head<2>().norm() - 0.5 * d.box.length_m);
+      const double look = std::max(vo.look_deg * kDeg, vo.look_m / range);
+      image_.Want(d.box, static_cast<int>(std::ceil(look / col_rad)) + 2,
+                  static_cast<float>(vo.occluder_margin_m + vo.continuation_m + 1.0), &limit);
     }
-    const double lower_band_width_m = hi >= lo ? hi - lo : -1.0;
-    d.why_not_bus = WhyNotBus(d.box, d.points, d.ground_z_m, options_.bus, lower_band_width_m);  // eq. (2)-(3)
-    d.bus = d.why_not_bus.empty();
-    if (d.bus) d.extended = ExtendBox(d.box, options_.bus_size, Eigen::Vector3d::Zero(), d.ground_z_m);  // Fig. 2
-    r.detections.push_back(std::move(d));
+    image_.Build(&sensor_scan_, limit);
+    for (size_t i = 0; i < members.size(); ++i) {
+      if (!members[i].empty()) Analyse(clusters_[i], crop_, &r.detections[i]);
+    }
+    JoinFaces(ground, crop_, &members, &r);
+  }
+  for (size_t i = 0; i < clusters_.size(); ++i) {
+    if (r.detections[i].why_not_bus.rfind("part of face", 0) != 0) Classify(&r.detections[i], clusters_[i]);
   }
   return r;
 }

@@ -1,7 +1,10 @@
 // The detection pipeline of one scan (paper section III, docs/perception.md):
-//   crop -> [voxel grid] -> ground removal -> Euclidean clustering (Algorithm 1)
-//   -> oriented box per cluster (eq. (1)) -> size classification (eq. (2)-(3))
-//   -> extension of each bus to its real size away from the sensor (Fig. 2).
+//   crop (blind radius, ego box, range) -> [voxel grid] -> ground removal
+//   -> Euclidean clustering (Algorithm 1) -> oriented box per cluster (eq. (1))
+//   -> what the sensor cannot see of each bus-like cluster (visibility.h)
+//   -> faces split by an occluder's shadow joined into one
+//   -> classification on intervals (eq. (2)-(3), bus_classifier.h)
+//   -> extension of each bus to its real size towards what is cut (Fig. 2).
 // Everything is in the scan's own (LiDAR) frame; the sensor is at the origin.
 #pragma once
 
@@ -13,10 +16,24 @@
 #include "perception/oriented_box.h"
 #include "perception/point_cloud.h"
 #include "perception/segmentation.h"
+#include "perception/sensor_model.h"
+#include "perception/visibility.h"
 
 namespace skygraph::perception {
 
+// Pieces of one face split by the shadow of something in front (a
+// pedestrian, a pole, a car): collinear, at the same offset, overlapping
+// heights, and the edges facing each other cut by an occluder (or by the
+// vehicle itself).
+struct FaceMergeOptions {
+  double max_yaw_deg = 6.0;     // directions of the pieces differ by at most this, degrees
+  double max_offset_m = 0.4;    // their faces nearer the sensor are at most this apart across, metres
+  double max_gap_m = 6.0;       // the gap between them along the face is at most this, metres
+  std::string Validate() const;
+};
+
 struct DetectorOptions {
+  std::string lidar_model;  // sensor model (sensor_model.h) for the blind radius and the beams; "": HDL-32E
   CropOptions crop;
   float voxel_m = 0.0f;  // voxel grid edge before ground removal, metres; 0 = off
   GroundOptions ground;
@@ -25,6 +42,8 @@ struct DetectorOptions {
   ClusterOptions cluster;
   ClusterMethod cluster_method = ClusterMethod::kGrid;  // grid (ours) or pcl (reference)
   BoxFitOptions box;
+  VisibilityOptions visibility;
+  FaceMergeOptions merge;
   BusClassOptions bus;
   BusSize bus_size;  // extension target (12.8 x 2.5 x 4.4 m)
   std::string Validate() const;
@@ -34,34 +53,62 @@ struct Detection {
   OrientedBox box;       // measured, LiDAR frame
   int points = 0;
   double ground_z_m = 0.0;  // ground under the box: lowest point around its footprint (GroundModel::LowestIn)
+  ClusterView view;         // what is measured and what is cut (analysed for bus-like clusters only)
   bool bus = false;
+  BusEvidence evidence = BusEvidence::kNone;
   std::string why_not_bus;  // "" for a bus
   OrientedBox extended;     // the bus at its real size (only when bus)
+  std::vector<int> parts;   // a joined face: the detections (clusters) it is made of; empty for a cluster
 };
 
 struct DetectionResult {
-  std::vector<Detection> detections;  // every cluster, in clustering order
+  // Every cluster, in clustering order, then the faces joined from several
+  // clusters (their parts say "part of face k" and are not buses).
+  std::vector<Detection> detections;
   size_t input_points = 0;
   size_t cropped_points = 0;
   size_t object_points = 0;  // after ground removal (and the voxel grid)
   float ground_z0_m = 0.0f;
+  int analysed = 0;          // clusters whose visibility was analysed (bus-like)
   int NumBuses() const;
 };
 
 // Reusable: keeps its buffers between scans. Not thread-safe.
 class BusDetector {
  public:
-  explicit BusDetector(const DetectorOptions& options) : options_(options) {}
+  // options must be valid (Validate() == "").
+  explicit BusDetector(const DetectorOptions& options);
+  // A scan that needs no deskewing: the points as measured.
   DetectionResult Detect(const Points& scan);
+  // points: the scan at one instant (deskewed); raw: the same returns as the
+  // sensor measured them (same order), for the visibility tests; ring: per
+  // raw point, or empty (beams from the elevation).
+  DetectionResult Detect(const Points& points, const Points& raw, const std::vector<uint16_t>& ring);
   const DetectorOptions& options() const { return options_; }
+  const SensorModel& sensor() const { return *sensor_; }
   // The non-ground points of the last Detect() (cluster indices refer to them).
   const Points& last_objects() const { return objects_; }
   const Clusters& last_clusters() const { return clusters_; }
 
  private:
+  Detection Measure(const std::vector<int>& cluster, const GroundModel& ground) const;
+  // Worth analysing: bus-sized enough (a whole bus, or a piece of one face).
+  bool Screened(const Detection& d, const std::vector<int>& cluster, const Points& raw) const;
+  bool CouldBeBusAlone(const Detection& d) const;
+  void Analyse(const std::vector<int>& cluster, const CropOptions& crop, Detection* d);
+  void JoinFaces(const GroundModel& ground, const CropOptions& crop, std::vector<std::vector<int>>* members,
+                 DetectionResult* r);
+  void Classify(Detection* d, const std::vector<int>& cluster) const;
+
   DetectorOptions options_;
+  const SensorModel* sensor_;
+  CropOptions crop_;  // options_.crop with the blind radius resolved
   Points cropped_, voxels_, objects_;
+  std::vector<int> cropped_index_, voxel_index_, object_index_;  // into the input scan
   Clusters clusters_;
+  SensorScan sensor_scan_;
+  RangeImage image_;  // of sensor_ at options_.visibility.column_deg
+  std::vector<int> raw_scratch_;
 };
 
 }  // namespace skygraph::perception

@@ -169,21 +169,25 @@ OrientedBox FitOrientedBox(const Points& points, const std::vector<int>& indices
   return box;
 }
 
-OrientedBox ExtendBox(const OrientedBox& box, const BusSize& size, const Eigen::Vector3d& sensor_m, double ground_z_m) {
+OrientedBox ExtendBox(const OrientedBox& box, const BusSize& size, const Eigen::Vector3d& sensor_m, double ground_z_m,
+                      const CutExtents& cut) {
   OrientedBox out = box;
   const Eigen::Vector2d u = box.LengthAxis(), v = box.WidthAxis();
   const Eigen::Vector2d rel = sensor_m.head<2>() - box.center_m.head<2>();
-  const double su = rel.dot(u), sv = rel.dot(v);
+  const double sv = rel.dot(v);
   Eigen::Vector2d center = box.center_m.head<2>();
-  // Along each axis the face towards the sensor stays; the box grows away from it.
-  const double dl = std::max(0.0, size.length_m - box.length_m);
-  const double dw = std::max(0.0, size.width_m - box.width_m);
-  center -= u * (su >= 0.0 ? 1.0 : -1.0) * 0.5 * dl;
+  // Along the bus: towards the cut end(s). Across: away from the sensor.
+  const double along_target = cut.end_face ? size.width_m : size.length_m;
+  const double across_target = cut.end_face ? size.length_m : size.width_m;
+  const double dl = cut.end_min || cut.end_max ? std::max(0.0, along_target - box.length_m) : 0.0;
+  if (cut.end_min && !cut.end_max) center -= u * 0.5 * dl;
+  if (cut.end_max && !cut.end_min) center += u * 0.5 * dl;
+  const double dw = std::max(0.0, across_target - box.width_m);
   center -= v * (sv >= 0.0 ? 1.0 : -1.0) * 0.5 * dw;
   out.length_m = box.length_m + dl;
   out.width_m = box.width_m + dw;
   const double bottom = std::min(box.BottomZ(), ground_z_m);
-  const double top = std::max(box.TopZ(), bottom + size.height_m);
+  const double top = cut.top ? std::max(box.TopZ(), bottom + size.height_m) : box.TopZ() + 0.5 * cut.top_gap_m;
   out.height_m = top - bottom;
   out.center_m = Eigen::Vector3d(center.x(), center.y(), 0.5 * (top + bottom));
   return out;

@@ -51,10 +51,27 @@ struct BusSize {
   std::string Validate() const;
 };
 
-// Extends box to at least size, keeping the faces seen from sensor_m (the
-// sensor position in the box's frame): along length and width the face
-// nearer the sensor stays and the box grows away from it; the bottom stays at
-// ground_z_m (or the box bottom if lower) and the box grows upwards.
-OrientedBox ExtendBox(const OrientedBox& box, const BusSize& size, const Eigen::Vector3d& sensor_m, double ground_z_m);
+// Which extents of a box the sensor did not see to their end (visibility.h
+// gives them for a cluster; ExtendBox grows the box only along these).
+struct CutExtents {
+  bool end_min = false;  // the end at -length/2 along the length axis
+  bool end_max = false;  // the end at +length/2
+  bool top = false;      // the top (cut by the highest beam)
+  double top_gap_m = 0.0;  // a seen top: height between its beam and the next beam up, metres
+  bool end_face = false;   // the box's length axis is across the bus (only its end face is seen)
+};
+
+// Extends a detected bus to its real size (Fig. 2), keeping what was seen:
+//   - along the bus (the box's length axis, or its width axis when only the
+//     end face is seen) towards the cut end(s) only: one end cut, the seen
+//     end stays; both cut, about the centre; none cut, the length stays;
+//   - across the bus away from the sensor (sensor_m: its position in the
+//     box's frame), the face nearer the sensor stays;
+//   - the bottom down to ground_z_m (or the box bottom if lower); a cut top
+//     up to ground_z_m + size.height_m, a seen top stays (raised by half the
+//     gap to the next beam, where the true top lies).
+// Never shrinks.
+OrientedBox ExtendBox(const OrientedBox& box, const BusSize& size, const Eigen::Vector3d& sensor_m, double ground_z_m,
+                      const CutExtents& cut);
 
 }  // namespace skygraph::perception

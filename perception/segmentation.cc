@@ -16,8 +16,13 @@ inline int FastFloor(float v) {
 std::string CropOptions::Validate() const {
   if (!(max_range_m > 0.0f)) return "crop: max_range_m must be > 0";
   if (!(min_z_m < max_z_m)) return "crop: min_z_m must be < max_z_m";
-  for (int i = 0; i < 3; ++i) {
-    if (!(ego_min_m[i] <= ego_max_m[i])) return "crop: ego_min_m must be <= ego_max_m on every axis";
+  if (ego_box) {
+    for (int i = 0; i < 3; ++i) {
+      if (!(ego_box->min_m[i] <= ego_box->max_m[i])) return "crop: ego_box min must be <= max on every axis";
+    }
+  }
+  if (blind_radius_m && !(*blind_radius_m >= 0.0f && *blind_radius_m < max_range_m)) {
+    return "crop: blind_radius_m must be in [0, max_range_m)";
   }
   return "";
 }
@@ -30,20 +35,33 @@ std::string GroundOptions::Validate() const {
   return "";
 }
 
-void Crop(const Points& in, const CropOptions& o, Points* out) {
-  out->clear();
-  out->reserve(in.size());
-  const float r2 = o.max_range_m * o.max_range_m;
-  for (const Eigen::Vector3f& p : in) {
-    if (p.z() < o.min_z_m || p.z() > o.max_z_m) continue;
-    if (p.x() * p.x() + p.y() * p.y() > r2) continue;
-    if ((p.array() >= o.ego_min_m.array()).all() && (p.array() <= o.ego_max_m.array()).all()) continue;
-    out->push_back(p);
-  }
+bool InEgoCrop(const Eigen::Vector3f& p, const CropOptions& o) {
+  if (o.blind_radius_m && p.squaredNorm() < *o.blind_radius_m * *o.blind_radius_m) return true;
+  return o.ego_box && o.ego_box->Contains(p);
 }
 
-void VoxelDownsample(const Points& in, float voxel_m, Points* out) {
+void Crop(const Points& in, const CropOptions& o, Points* out, std::vector<int>* index) {
+  out->resize(in.size());
+  if (index != nullptr) index->resize(in.size());
+  const float r2 = o.max_range_m * o.max_range_m;
+  const float blind2 = o.blind_radius_m ? *o.blind_radius_m * *o.blind_radius_m : -1.0f;
+  size_t n = 0;
+  for (size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector3f& p = in[i];
+    if (p.z() < o.min_z_m || p.z() > o.max_z_m) continue;
+    if (p.x() * p.x() + p.y() * p.y() > r2) continue;
+    if (p.squaredNorm() < blind2) continue;
+    if (o.ego_box && o.ego_box->Contains(p)) continue;
+    if (index != nullptr) (*index)[n] = static_cast<int>(i);
+    (*out)[n++] = p;
+  }
+  out->resize(n);
+  if (index != nullptr) index->resize(n);
+}
+
+void VoxelDownsample(const Points& in, float voxel_m, Points* out, std::vector<int>* index) {
   out->clear();
+  if (index != nullptr) index->clear();
   if (in.empty()) return;
   const float inv = 1.0f / voxel_m;
   std::vector<std::pair<uint64_t, uint32_t>> keys(in.size());
@@ -57,6 +75,7 @@ void VoxelDownsample(const Points& in, float voxel_m, Points* out) {
     Eigen::Vector3f sum = Eigen::Vector3f::Zero();
     for (; j < keys.size() && keys[j].first == keys[i].first; ++j) sum += in[keys[j].second];
     out->push_back(sum / static_cast<float>(j - i));
+    if (index != nullptr) index->push_back(static_cast<int>(keys[i].second));
     i = j;
   }
 }
@@ -80,9 +99,11 @@ float GroundModel::At(float x, float y) const {
   return local_ground_m[static_cast<size_t>(cy) * cells + cx];
 }
 
-GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m, Points* objects) {
+GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m, Points* objects,
+                         std::vector<int>* object_index) {
   GroundModel g;
   objects->clear();
+  if (object_index != nullptr) object_index->clear();
   // z0: mode of the heights in a ring around the sensor (0.1 m bins, -8..+4 m).
   constexpr float kBin = 0.1f, kLow = -8.0f;
   constexpr int kBins = 120;
@@ -115,9 +136,11 @@ GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m
     if (cx < 0 || cy < 0 || cx >= g.cells || cy >= g.cells) continue;
     const int c = cy * g.cells + cx;
     cell_of[i] = c;
-    const float r = std::sqrt(p.x() * p.x() + p.y() * p.y());
-    if (p.z() < g.z0_m - o.floor_m - o.slope * r) continue;  // below-ground noise
-    lowest[c] = std::min(lowest[c], p.z());
+    if (p.z() >= lowest[c]) continue;
+    if (p.z() < g.z0_m - o.floor_m && p.z() < g.z0_m - o.floor_m - o.slope * std::sqrt(p.x() * p.x() + p.y() * p.y())) {
+      continue;  // below-ground noise
+    }
+    lowest[c] = p.z();
   }
   // Local ground: lowest of the 3x3 neighbourhood, capped by the slope bound.
   g.local_ground_m.assign(n_cells, g.z0_m);
@@ -141,7 +164,10 @@ GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m
   objects->reserve(in.size());
   for (size_t i = 0; i < in.size(); ++i) {
     const float ground = cell_of[i] >= 0 ? g.local_ground_m[cell_of[i]] : g.z0_m;
-    if (in[i].z() > ground + o.height_m) objects->push_back(in[i]);
+    if (in[i].z() > ground + o.height_m) {
+      objects->push_back(in[i]);
+      if (object_index != nullptr) object_index->push_back(static_cast<int>(i));
+    }
   }
   return g;
 }

@@ -10,6 +10,7 @@
 // a point is ground when it is within height_m of its local ground.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,10 +20,24 @@
 
 namespace skygraph::perception {
 
+// An axis-aligned box in the LiDAR frame.
+struct AxisBox {
+  Eigen::Vector3f min_m = Eigen::Vector3f::Zero();  // metres
+  Eigen::Vector3f max_m = Eigen::Vector3f::Zero();  // metres
+  bool Contains(const Eigen::Vector3f& p) const {
+    return (p.array() >= min_m.array()).all() && (p.array() <= max_m.array()).all();
+  }
+};
+
 struct CropOptions {
-  // The car's own returns: an axis-aligned box in the LiDAR frame, metres.
-  Eigen::Vector3f ego_min_m{-2.5f, -2.5f, -3.0f};
-  Eigen::Vector3f ego_max_m{2.5f, 2.5f, 3.0f};
+  // The vehicle's own returns: its footprint in the LiDAR frame (rig.flags
+  // --ego_box_m, or the user's). None by default: a static rig has no
+  // vehicle, and a fixed box would delete a bus beside a low sensor.
+  std::optional<AxisBox> ego_box;
+  // Points closer than this (3D range) are dropped: the sensor's blind
+  // radius, metres. Unset: the sensor model's (perception/sensor_model.h;
+  // BusDetector fills it from DetectorOptions::lidar_model).
+  std::optional<float> blind_radius_m;
   float max_range_m = 60.0f;  // horizontal distance from the sensor beyond which points are dropped, metres
   float min_z_m = -10.0f;     // points below (noise, reflections) are dropped, metres in the LiDAR frame
   float max_z_m = 15.0f;      // points above are dropped, metres
@@ -40,12 +55,18 @@ struct GroundOptions {
   std::string Validate() const;
 };
 
-// Removes the ego box, far points and points outside [min_z, max_z].
-void Crop(const Points& in, const CropOptions& options, Points* out);
+// Removes the points within the blind radius, in the ego box, far points and
+// points outside [min_z, max_z].
+// index (optional): for each output point its index in `in`.
+void Crop(const Points& in, const CropOptions& options, Points* out, std::vector<int>* index = nullptr);
+// True when p is removed by the blind radius or the ego box (the sensor's
+// own surroundings, as opposed to range and height).
+bool InEgoCrop(const Eigen::Vector3f& p, const CropOptions& options);
 
 // Voxel-grid down-sampling: one point (the centroid) per occupied voxel of
-// edge voxel_m, as pcl::VoxelGrid. Output order: by voxel.
-void VoxelDownsample(const Points& in, float voxel_m, Points* out);
+// edge voxel_m, as pcl::VoxelGrid. Output order: by voxel. index
+// (optional): per voxel the index in `in` of one of its points.
+void VoxelDownsample(const Points& in, float voxel_m, Points* out, std::vector<int>* index = nullptr);
 
 struct GroundModel {
   float z0_m = 0.0f;       // scan-wide ground height, LiDAR frame
@@ -64,6 +85,8 @@ struct GroundModel {
 };
 
 // Splits points into non-ground (*objects) and returns the ground model.
-GroundModel RemoveGround(const Points& in, const GroundOptions& options, float range_m, Points* objects);
+// object_index (optional): per object its index in `in`.
+GroundModel RemoveGround(const Points& in, const GroundOptions& options, float range_m, Points* objects,
+                         std::vector<int>* object_index = nullptr);
 
 }  // namespace skygraph::perception

@@ -30,7 +30,7 @@ TEST(BusClassifier, OtherVehiclesAreNot) {
   EXPECT_NE(WhyNotBus(Box(7.8, 2.5, 3.5), 900, 0.0, o).find("length"), std::string::npos);  // box truck
   EXPECT_FALSE(IsBus(Box(10.2, 2.88, 3.6), 900, 0.0, o));                                    // nuScenes truck
   EXPECT_NE(WhyNotBus(Box(11.0, 2.88, 3.6), 900, 0.0, o).find("width"), std::string::npos);  // too wide
-  EXPECT_NE(WhyNotBus(Box(12.0, 2.5, 1.2), 900, 0.0, o).find("height"), std::string::npos);  // a low wall
+  EXPECT_NE(WhyNotBus(Box(12.0, 2.5, 1.2), 900, 0.0, o).find("top"), std::string::npos);  // a low wall
   EXPECT_NE(WhyNotBus(Box(12.0, 0.3, 3.0, 3.0), 900, 0.0, o).find("bottom"), std::string::npos);  // a banner
   EXPECT_NE(WhyNotBus(Box(12.0, 2.5, 3.0), 10, 0.0, o).find("points"), std::string::npos);
   EXPECT_NE(WhyNotBus(Box(30.0, 2.5, 3.0), 900, 0.0, o).find("length"), std::string::npos);  // a building face

@@ -29,9 +29,10 @@ void Print(const char* name, const DetectionResult& r) {
               r.cropped_points, r.object_points, r.ground_z0_m, r.detections.size(), r.NumBuses());
   for (const Detection& d : r.detections) {
     if (d.box.length_m < 3.0 && !d.bus) continue;
-    std::printf("  %s c=(%.2f,%.2f,%.2f) yaw=%.3f lwh=%.2f,%.2f,%.2f n=%d ground=%.2f %s\n", d.bus ? "BUS" : "   ",
+    std::printf("  %s c=(%.2f,%.2f,%.2f) yaw=%.3f lwh=%.2f,%.2f,%.2f n=%d ground=%.2f %s [%s]\n", d.bus ? "BUS" : "   ",
                 d.box.center_m.x(), d.box.center_m.y(), d.box.center_m.z(), d.box.yaw_rad, d.box.length_m,
-                d.box.width_m, d.box.height_m, d.points, d.ground_z_m, d.why_not_bus.c_str());
+                d.box.width_m, d.box.height_m, d.points, d.ground_z_m, d.bus ? BusEvidenceName(d.evidence) : d.why_not_bus.c_str(),
+                d.view.Describe().c_str());
   }
 }
 
@@ -49,10 +50,10 @@ const Detection* Nearest(const DetectionResult& r, const Label& l, double* dist)
   return best;
 }
 
-DetectionResult DetectFile(const std::string& relative, ClusterMethod method = ClusterMethod::kGrid) {
-  auto scan = ReadScan(SharedData(relative));
+DetectionResult DetectFile(const skygraph::testing::RealScan& s, ClusterMethod method = ClusterMethod::kGrid) {
+  auto scan = ReadScan(SharedData(s.pcd));
   EXPECT_TRUE(scan.ok()) << scan.message();
-  DetectorOptions options;
+  DetectorOptions options = skygraph::testing::OptionsFor<DetectorOptions>(s);
   options.cluster_method = method;
   EXPECT_EQ(options.Validate(), "");
   BusDetector detector(options);
@@ -102,7 +103,7 @@ TEST(BusDetector, Argoverse2BusIsTheOneDetection) {
   const auto& s = skygraph::testing::RealScans()[0];
   SKYGRAPH_REQUIRE_DATA(s.pcd);
   for (ClusterMethod method : {ClusterMethod::kGrid, ClusterMethod::kPcl}) {
-    const DetectionResult r = DetectFile(s.pcd, method);
+    const DetectionResult r = DetectFile(s, method);
     Print(s.name, r);
     EXPECT_NEAR(r.ground_z0_m, -0.35, 0.2);
     ASSERT_EQ(r.NumBuses(), 1) << ClusterMethodName(method);
@@ -123,7 +124,10 @@ TEST(BusDetector, Argoverse2BusIsTheOneDetection) {
       // The extension keeps the face seen from the sensor (the bus's left side, nearer y = 0).
       const double seen_y = d.box.center_m.y() + 0.5 * d.box.width_m;
       EXPECT_NEAR(d.extended.center_m.y() + 0.5 * d.extended.width_m, seen_y, 0.05);
-      EXPECT_NEAR(d.extended.length_m, 12.8, 1e-9);
+      // Both ends are seen (the whole side, 12.05 m with the mirrors): the length stays, the cut top grows to 4.4 m.
+      EXPECT_EQ(d.view.end_min, Cut::kNone);
+      EXPECT_EQ(d.view.end_max, Cut::kNone);
+      EXPECT_NEAR(d.extended.length_m, d.box.length_m, 1e-9);
       EXPECT_NEAR(d.extended.width_m, std::max(2.5, d.box.width_m), 1e-9);  // mirrors make the seen box wider
       EXPECT_NEAR(d.extended.BottomZ(), d.ground_z_m, 0.3);
       EXPECT_NEAR(d.extended.height_m, 4.4, 0.3);
@@ -145,7 +149,7 @@ TEST(BusDetector, Argoverse2BusIsTheOneDetection) {
 TEST(BusDetector, NuscenesTruckAndCarsAreNotBuses) {
   const auto& s = skygraph::testing::RealScans()[1];
   SKYGRAPH_REQUIRE_DATA(s.pcd);
-  const DetectionResult r = DetectFile(s.pcd);
+  const DetectionResult r = DetectFile(s);
   Print(s.name, r);
   EXPECT_NEAR(r.ground_z0_m, -1.9, 0.2);
   EXPECT_EQ(r.NumBuses(), 0);
@@ -170,7 +174,7 @@ TEST(BusDetector, NuscenesTruckAndCarsAreNotBuses) {
 TEST(BusDetector, KittiHasNoBus) {
   const auto& s = skygraph::testing::RealScans()[2];
   SKYGRAPH_REQUIRE_DATA(s.pcd);
-  const DetectionResult r = DetectFile(s.pcd);
+  const DetectionResult r = DetectFile(s);
   Print(s.name, r);
   EXPECT_NEAR(r.ground_z0_m, -1.73, 0.2);
   EXPECT_EQ(r.NumBuses(), 0);

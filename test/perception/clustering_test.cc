@@ -59,7 +59,7 @@ TEST(Clustering, RealScansMatchPcl) {
     SKYGRAPH_REQUIRE_DATA(s.pcd);
     auto scan = ReadScan(skygraph::testing::SharedData(s.pcd));
     ASSERT_TRUE(scan.ok()) << scan.message();
-    BusDetector detector{DetectorOptions()};
+    BusDetector detector{skygraph::testing::OptionsFor<DetectorOptions>(s)};
     detector.Detect(scan.value().points);
     const Points& objects = detector.last_objects();
     const ClusterOptions o;

@@ -64,28 +64,81 @@ TEST(OrientedBox, OneFaceGivesItsDirection) {
   EXPECT_NEAR(b.length_m, 12.0, 0.1);
 }
 
-TEST(OrientedBox, ExtensionKeepsTheSeenFaces) {
+// The side of a bus 3 m to the right, x from 5.5 to 16.5 (11 m seen), the
+// lower 2.2 m above a road at -0.2.
+OrientedBox SeenSide() {
   OrientedBox seen;
   seen.center_m = Eigen::Vector3d(11.0, -3.0, 1.2);
   seen.yaw_rad = 0.0;
   seen.length_m = 11.0;
   seen.width_m = 0.4;
   seen.height_m = 2.2;  // 0.1 .. 2.3
-  const OrientedBox e = ExtendBox(seen, BusSize(), Eigen::Vector3d::Zero(), -0.2);
+  return seen;
+}
+
+TEST(OrientedBox, ExtensionGrowsTowardsTheCutEndOnly) {
+  const OrientedBox seen = SeenSide();
+  CutExtents cut;
+  cut.top = true;
+  cut.end_max = true;  // the far end (x = 16.5) is hidden
+  const OrientedBox e = ExtendBox(seen, BusSize(), Eigen::Vector3d::Zero(), -0.2, cut);
   EXPECT_NEAR(e.length_m, 12.8, 1e-12);
   EXPECT_NEAR(e.width_m, 2.5, 1e-12);
   EXPECT_NEAR(e.BottomZ(), -0.2, 1e-12);
   EXPECT_NEAR(e.TopZ(), 4.2, 1e-12);
-  // Sensor at the origin: the rear face (x = 5.5) and the left side (y = -2.8) stay.
+  // The seen end (x = 5.5) stays, the box grows to x = 18.3; across, the
+  // seen side (y = -2.8) stays and the box grows away from the sensor.
   EXPECT_NEAR(e.center_m.x() - 0.5 * e.length_m, 5.5, 1e-12);
+  EXPECT_NEAR(e.center_m.x() + 0.5 * e.length_m, 18.3, 1e-12);
   EXPECT_NEAR(e.center_m.y() + 0.5 * e.width_m, -2.8, 1e-12);
+  // The near end cut instead: the far end stays.
+  cut.end_max = false;
+  cut.end_min = true;
+  const OrientedBox f = ExtendBox(seen, BusSize(), Eigen::Vector3d::Zero(), -0.2, cut);
+  EXPECT_NEAR(f.center_m.x() + 0.5 * f.length_m, 16.5, 1e-12);
+  EXPECT_NEAR(f.center_m.x() - 0.5 * f.length_m, 3.7, 1e-12);
+  // Both cut: about the centre.
+  cut.end_max = true;
+  EXPECT_NEAR(ExtendBox(seen, BusSize(), Eigen::Vector3d::Zero(), -0.2, cut).center_m.x(), 11.0, 1e-12);
+}
+
+TEST(OrientedBox, ExtensionKeepsSeenEndsAndTop) {
+  const OrientedBox seen = SeenSide();
+  CutExtents cut;  // both ends seen, the top seen 0.3 m below the next beam
+  cut.top_gap_m = 0.3;
+  const OrientedBox e = ExtendBox(seen, BusSize(), Eigen::Vector3d::Zero(), -0.2, cut);
+  EXPECT_NEAR(e.length_m, 11.0, 1e-12);  // a shorter bus stays as seen
+  EXPECT_NEAR(e.center_m.x(), 11.0, 1e-12);
+  EXPECT_NEAR(e.width_m, 2.5, 1e-12);
+  EXPECT_NEAR(e.BottomZ(), -0.2, 1e-12);
+  EXPECT_NEAR(e.TopZ(), 2.3 + 0.15, 1e-12);  // half-way to the next beam
   // A box larger than the bus is not shrunk.
-  seen.length_m = 14.0;
-  EXPECT_NEAR(ExtendBox(seen, BusSize(), Eigen::Vector3d::Zero(), -0.2).length_m, 14.0, 1e-12);
+  OrientedBox big = seen;
+  big.length_m = 14.0;
+  cut.end_max = true;
+  EXPECT_NEAR(ExtendBox(big, BusSize(), Eigen::Vector3d::Zero(), -0.2, cut).length_m, 14.0, 1e-12);
   EXPECT_EQ(BoxFitOptions().Validate(), "");
   BusSize bad;
   bad.height_m = 0;
   EXPECT_NE(bad.Validate(), "");
+}
+
+TEST(OrientedBox, ExtensionOfAnEndFace) {
+  // The rear face of a bus straight ahead: 2.5 m across (the box's length
+  // axis, y), seen at x = 8; the bus goes on away from the sensor (+x).
+  OrientedBox rear;
+  rear.center_m = Eigen::Vector3d(8.0, 0.0, 2.0);
+  rear.yaw_rad = kPi / 2;
+  rear.length_m = 2.5;
+  rear.width_m = 0.2;
+  rear.height_m = 3.8;
+  CutExtents cut;
+  cut.end_face = true;
+  cut.top = true;
+  const OrientedBox e = ExtendBox(rear, BusSize(), Eigen::Vector3d::Zero(), 0.0, cut);
+  EXPECT_NEAR(e.length_m, 2.5, 1e-12);   // across the bus
+  EXPECT_NEAR(e.width_m, 12.8, 1e-12);  // along it
+  EXPECT_NEAR(e.center_m.x() - 0.5 * e.width_m, 8.0 - 0.1, 1e-12);
 }
 
 TEST(OrientedBox, Corners) {

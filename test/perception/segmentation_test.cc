@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "perception/scan_io.h"
+#include "perception/sensor_model.h"
 #include "test/perception/real_scans.h"
 #include "test/support/test_data.h"
 
@@ -24,17 +25,51 @@ Points Scene(float ground_z, float slope = 0.0f) {
   return p;
 }
 
-TEST(Segmentation, CropRemovesEgoBoxFarAndOutOfHeight) {
-  const Points in = {{0.5f, 0.5f, 0.0f}, {10.0f, 0.0f, 0.0f}, {70.0f, 0.0f, 0.0f}, {10.0f, 0.0f, 20.0f}, {3.0f, 0.0f, 0.0f}};
+TEST(Segmentation, CropWithoutEgoBoxKeepsAllButTheBlindRadius) {
+  // A static rig: only the sensor's blind radius (1 m for an HDL-32E) goes;
+  // a bus side 1.2 m away stays.
+  const Points in = {{0.5f, 0.5f, 0.0f}, {0.0f, 1.2f, -0.5f}, {10.0f, 0.0f, 0.0f}, {70.0f, 0.0f, 0.0f},
+                     {10.0f, 0.0f, 20.0f}, {2.0f, 0.0f, -0.5f}};
+  CropOptions o;
+  EXPECT_FALSE(o.ego_box.has_value());
+  o.blind_radius_m = static_cast<float>(DefaultSensorModel().blind_radius_m);
+  EXPECT_EQ(o.Validate(), "");
   Points out;
+  std::vector<int> index;
+  Crop(in, o, &out, &index);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_FLOAT_EQ(out[0].y(), 1.2f);
+  EXPECT_FLOAT_EQ(out[1].x(), 10.0f);
+  EXPECT_FLOAT_EQ(out[2].x(), 2.0f);
+  EXPECT_EQ(index, (std::vector<int>{1, 2, 5}));
+  EXPECT_TRUE(InEgoCrop(in[0], o));
+  EXPECT_FALSE(InEgoCrop(in[1], o));
+  // Nothing set: no blind radius either.
   Crop(in, CropOptions(), &out);
+  EXPECT_EQ(out.size(), 4u);
+}
+
+TEST(Segmentation, CropWithTheRigsEgoBox) {
+  // A car's footprint (4.6 x 1.8 m, roof 0.2 m under the LiDAR): its roof
+  // returns go, a bus side 1.2 m to the left stays.
+  CropOptions o;
+  o.ego_box = AxisBox{Eigen::Vector3f(-2.4f, -1.0f, -2.0f), Eigen::Vector3f(2.4f, 1.0f, -0.1f)};
+  o.blind_radius_m = 1.0f;
+  const Points in = {{1.5f, 0.3f, -0.2f}, {-2.2f, -0.8f, -0.3f}, {0.0f, 1.2f, -0.5f}, {3.0f, 0.0f, -0.5f}};
+  Points out;
+  Crop(in, o, &out);
   ASSERT_EQ(out.size(), 2u);
-  EXPECT_FLOAT_EQ(out[0].x(), 10.0f);
+  EXPECT_FLOAT_EQ(out[0].y(), 1.2f);
   EXPECT_FLOAT_EQ(out[1].x(), 3.0f);
-  EXPECT_EQ(CropOptions().Validate(), "");
-  CropOptions bad;
+  CropOptions bad = o;
+  bad.ego_box->min_m.x() = 3.0f;
+  EXPECT_NE(bad.Validate().find("ego_box"), std::string::npos);
+  bad = o;
   bad.max_range_m = -1;
   EXPECT_NE(bad.Validate(), "");
+  bad = o;
+  bad.blind_radius_m = -1.0f;
+  EXPECT_NE(bad.Validate().find("blind_radius_m"), std::string::npos);
 }
 
 TEST(Segmentation, VoxelGridAveragesPerVoxel) {
@@ -67,6 +102,12 @@ TEST(Segmentation, SlopedGroundAndBelowGroundNoise) {
   EXPECT_NEAR(g.At(25.0f, 5.0f), -1.8f + 0.03f * 25.0f, 0.1f);
 }
 
+// What OptionsFor fills for a real scan's rig (its model and footprint).
+struct RigCrop {
+  std::string lidar_model;
+  CropOptions crop;
+};
+
 TEST(Segmentation, RealScansGround) {
   const float expected[] = {-0.35f, -1.9f, -1.73f};
   int k = 0;
@@ -76,7 +117,7 @@ TEST(Segmentation, RealScansGround) {
     auto scan = ReadScan(skygraph::testing::SharedData(s.pcd));
     ASSERT_TRUE(scan.ok());
     Points cropped, objects;
-    Crop(scan.value().points, CropOptions(), &cropped);
+    Crop(scan.value().points, skygraph::testing::OptionsFor<RigCrop>(s).crop, &cropped);
     const GroundModel g = RemoveGround(cropped, GroundOptions(), 60.0f, &objects);
     EXPECT_NEAR(g.z0_m, z, 0.2f) << s.name;
     // Few object points are left within 0.15 m of the nominal ground near the sensor.

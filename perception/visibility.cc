@@ -1,0 +1,352 @@
+#include "perception/visibility.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace skygraph::perception {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+constexpr double kDeg = kPi / 180.0;
+constexpr float kTanLimit = 2.0f;  // the beam table covers elevations up to atan(2) = 63 deg either way
+
+inline float HorizontalRange(const Eigen::Vector3f& p) { return std::sqrt(p.x() * p.x() + p.y() * p.y()); }
+
+// Outcome of one beam at a silhouette edge.
+enum class EdgeBeam { kFree, kOccluded, kEgo, kContinues };
+
+}  // namespace
+
+const char* CutName(Cut cut) {
+  switch (cut) {
+    case Cut::kNone: return "seen";
+    case Cut::kTopBeam: return "top beam";
+    case Cut::kLowestBeam: return "lowest beam";
+    case Cut::kGround: return "ground";
+    case Cut::kOccluder: return "occluder";
+    case Cut::kCrop: return "crop";
+    case Cut::kRange: return "max range";
+    case Cut::kUnseen: return "unseen";
+  }
+  return "?";
+}
+
+std::string VisibilityOptions::Validate() const {
+  if (!(column_deg >= 0.05 && column_deg <= 5.0)) return "visibility: column_deg must be in [0.05, 5]";
+  if (!(look_deg >= 0.0 && look_m >= 0.0)) return "visibility: look_deg and look_m must be >= 0";
+  if (!(occluder_margin_m >= 0.0 && continuation_m >= 0.0 && edge_tolerance_m >= 0.0)) {
+    return "visibility: occluder_margin_m, continuation_m and edge_tolerance_m must be >= 0";
+  }
+  if (!(min_cut_fraction > 0.0 && min_cut_fraction <= 1.0)) return "visibility: min_cut_fraction must be in (0, 1]";
+  if (!(face_min_width_m > 0.0)) return "visibility: face_min_width_m must be > 0";
+  if (!(ground_cut_m >= 0.0 && max_hidden_bottom_m >= 0.0 && min_piece_length_m >= 0.0)) return "visibility: ground_cut_m, max_hidden_bottom_m and min_piece_length_m must be >= 0";
+  return "";
+}
+
+std::string ClusterView::Describe() const {
+  if (!analysed) return "not analysed";
+  std::string s = std::string("top ") + CutName(top) + ", bottom " + CutName(bottom) + ", ends " + CutName(end_min) +
+                  " / " + CutName(end_max) + ", width " + CutName(width);
+  return s;
+}
+
+RangeImage::RangeImage(const SensorModel& model, double column_deg) : model_(&model) {
+  columns_ = static_cast<int>(std::lround(360.0 / column_deg));
+  column_rad_ = kTwoPi / columns_;
+  rows_ = model.beams();
+  // Beam of an elevation: the nearest one, tabulated on tan(elevation) in
+  // steps of 1/2048 (0.03 deg near the horizon, a tenth of the densest beams').
+  std::vector<double> bound;
+  for (int k = 0; k + 1 < rows_; ++k) bound.push_back(std::tan(0.5 * (model.beam_elevation_rad[k] + model.beam_elevation_rad[k + 1])));
+  constexpr int kBinsPerUnit = 2048;
+  tan_scale_ = static_cast<float>(kBinsPerUnit);
+  row_of_tan_.resize(static_cast<size_t>(2 * kTanLimit * kBinsPerUnit) + 1);
+  for (size_t b = 0; b < row_of_tan_.size(); ++b) {
+    const double t = static_cast<double>(b) / kBinsPerUnit - kTanLimit;
+    row_of_tan_[b] = static_cast<uint8_t>(std::upper_bound(bound.begin(), bound.end(), t) - bound.begin());
+  }
+  // Pseudo-angle bin -> column: within quadrant q at fraction f, the azimuth is q * 90 deg + atan2(f, 1 - f).
+  column_of_angle_.resize(static_cast<size_t>(4 * kAngleBins));
+  for (size_t b = 0; b < column_of_angle_.size(); ++b) {
+    const double a = (static_cast<double>(b) + 0.5) / kAngleBins;
+    const double q = std::floor(a), f = a - q;
+    const double az = q * 0.5 * kPi + std::atan2(f, 1.0 - f);
+    column_of_angle_[b] = static_cast<int16_t>(std::min(columns_ - 1, static_cast<int>(az / column_rad_)));
+  }
+  cell_.assign(static_cast<size_t>(columns_) * rows_, -1);
+  cell_range_.assign(cell_.size(), std::numeric_limits<float>::infinity());
+}
+
+void RangeImage::Build(SensorScan* scan_ptr, const std::vector<float>& range_limit_m) {
+  SensorScan& scan = *scan_ptr;
+  scan_ = scan_ptr;
+  // Only the wanted columns are cleared (and ever read).
+  float max_limit = 0.0f;
+  for (int c = 0; c < columns_; ++c) {
+    if (range_limit_m[c] <= 0.0f) continue;
+    max_limit = std::max(max_limit, range_limit_m[c]);
+    std::fill_n(cell_.begin() + static_cast<long>(Index(c, 0)), rows_, -1);
+    std::fill_n(cell_range_.begin() + static_cast<long>(Index(c, 0)), rows_, std::numeric_limits<float>::infinity());
+  }
+  // Returns farther than this from the sensor cannot be in the blind radius or the ego box.
+  float ego_reach2 = 0.0f;
+  if (scan.crop != nullptr) {
+    if (scan.crop->blind_radius_m) ego_reach2 = *scan.crop->blind_radius_m * *scan.crop->blind_radius_m;
+    if (scan.crop->ego_box) {
+      const Eigen::Vector3f far = scan.crop->ego_box->min_m.cwiseAbs().cwiseMax(scan.crop->ego_box->max_m.cwiseAbs());
+      ego_reach2 = std::max(ego_reach2, far.squaredNorm());
+    }
+  }
+  const float max_limit2 = max_limit * max_limit;
+  const Points& raw = *scan.raw;
+  point_cell_.assign(raw.size(), -1);
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const Eigen::Vector3f& p = raw[i];
+    const float r2 = p.x() * p.x() + p.y() * p.y();
+    if (r2 > max_limit2) continue;
+    if (scan.kind[i] == SensorScan::kOther) {
+      // Not an object: an occluder only when it is the vehicle's own return.
+      if (p.squaredNorm() > ego_reach2 + 1.0f || !InEgoCrop((*scan.cropped_frame)[i], *scan.crop)) continue;
+      scan.kind[i] = SensorScan::kEgo;
+    }
+    const int c = Column(p);
+    const float limit = range_limit_m[c];
+    if (r2 > limit * limit) continue;
+    const size_t k = Index(c, Row(p, static_cast<int>(i)));
+    point_cell_[i] = static_cast<int>(k);
+    if (r2 < cell_range_[k]) {
+      cell_range_[k] = r2;
+      cell_[k] = static_cast<int>(i);
+    }
+  }
+}
+
+int RangeImage::Row(const Eigen::Vector3f& p, int raw_index) const {
+  const std::vector<uint16_t>* ring = scan_->ring;
+  if (ring != nullptr && !ring->empty() && (*ring)[raw_index] < rows_) return (*ring)[raw_index];
+  const float r = HorizontalRange(p);
+  const float t = r > 1e-6f ? p.z() / r : (p.z() > 0 ? kTanLimit : -kTanLimit);
+  const float b = (std::min(std::max(t, -kTanLimit), kTanLimit) + kTanLimit) * tan_scale_;
+  return row_of_tan_[static_cast<size_t>(b + 0.5f)];
+}
+
+void RangeImage::Want(const OrientedBox& box, int extra, float margin_m, std::vector<float>* range_limit_m) const {
+  const std::vector<Eigen::Vector3d> corners = box.Corners();
+  const int c0 = Column(box.center_m.cast<float>());
+  int lo = 0, hi = 0;
+  double far = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    int d = Column(corners[k].cast<float>()) - c0;
+    if (d > columns_ / 2) d -= columns_;
+    if (d < -columns_ / 2) d += columns_;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    far = std::max(far, corners[k].head<2>().norm());
+  }
+  const float limit = static_cast<float>(far) + margin_m;
+  if (hi - lo + 2 * extra >= columns_ || box.center_m.head<2>().norm() < 0.5 * box.length_m) {
+    for (float& l : *range_limit_m) l = std::max(l, limit);  // around the sensor
+    return;
+  }
+  for (int d = lo - extra; d <= hi + extra; ++d) {
+    float& l = (*range_limit_m)[static_cast<size_t>(Wrap(c0 + d))];
+    l = std::max(l, limit);
+  }
+}
+
+ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, const SensorModel& model,
+                           const std::vector<int>& idx, const OrientedBox& box, double ground_z_m, const CropOptions& crop,
+                           const VisibilityOptions& o) {
+  ClusterView view;
+  view.analysed = true;
+  if (idx.empty()) return view;
+  const Points& raw = *scan.raw;
+  const int columns = image.columns(), rows = image.rows();
+  const double col_rad = kTwoPi / columns;
+  const int c0 = image.Column(box.center_m.cast<float>());
+  const auto rel = [&](int c) {
+    int d = c - c0;
+    if (d >= columns / 2) d -= columns;
+    if (d < -columns / 2) d += columns;
+    return d;
+  };
+  // Per beam: the extreme columns (and their points); per column: the lowest beam.
+  struct BeamExtent {
+    int lo = std::numeric_limits<int>::max(), hi = std::numeric_limits<int>::min();
+    int lo_point = -1, hi_point = -1;
+  };
+  std::vector<BeamExtent> beam(static_cast<size_t>(rows));
+  std::vector<int> point_rel(idx.size()), point_row(idx.size());
+  int rel_lo = std::numeric_limits<int>::max(), rel_hi = std::numeric_limits<int>::min();
+  int row_lo = rows, row_hi = -1, top_point = idx[0];
+  float range_min = std::numeric_limits<float>::infinity();
+  for (size_t k = 0; k < idx.size(); ++k) {
+    const Eigen::Vector3f& p = raw[idx[k]];
+    const int cell = image.CellOf(idx[k]);
+    const int d = rel(cell >= 0 ? image.ColumnOfCell(cell) : image.Column(p));
+    const int r = cell >= 0 ? image.RowOfCell(cell) : image.Row(p, idx[k]);
+    point_rel[k] = d;
+    point_row[k] = r;
+    BeamExtent& b = beam[r];
+    if (d < b.lo) {
+      b.lo = d;
+      b.lo_point = idx[k];
+    }
+    if (d > b.hi) {
+      b.hi = d;
+      b.hi_point = idx[k];
+    }
+    rel_lo = std::min(rel_lo, d);
+    rel_hi = std::max(rel_hi, d);
+    row_lo = std::min(row_lo, r);
+    if (r > row_hi || (r == row_hi && p.z() > raw[top_point].z())) top_point = idx[k];
+    row_hi = std::max(row_hi, r);
+    range_min = std::min(range_min, HorizontalRange(p));
+  }
+  view.range_m = range_min;
+
+  // Top: the highest beam hits the cluster (the object may go on above it).
+  if (row_hi == rows - 1) {
+    view.top = Cut::kTopBeam;
+  } else {
+    view.top_gap_m = HorizontalRange(raw[top_point]) * std::tan(model.GapAbove(row_hi));
+  }
+
+  // Bottom: the lowest beam, the ground band, or nearer returns just below.
+  if (row_lo == 0) {
+    view.bottom = Cut::kLowestBeam;
+  } else if (box.BottomZ() - ground_z_m <= o.ground_cut_m) {
+    view.bottom = Cut::kGround;
+  } else {
+    const int width = rel_hi - rel_lo + 1;
+    std::vector<int> low_row(static_cast<size_t>(width), rows), low_point(static_cast<size_t>(width), -1);
+    for (size_t k = 0; k < idx.size(); ++k) {
+      const int c = point_rel[k] - rel_lo;
+      if (point_row[k] < low_row[c]) {
+        low_row[c] = point_row[k];
+        low_point[c] = idx[k];
+      }
+    }
+    int checked = 0, occluded = 0, ego = 0;
+    for (int c = 0; c < width; ++c) {
+      if (low_point[c] < 0 || low_row[c] == 0) continue;
+      ++checked;
+      const int j = image.Nearest(c0 + rel_lo + c, low_row[c] - 1);
+      if (j < 0 || HorizontalRange(raw[j]) >= HorizontalRange(raw[low_point[c]]) - o.occluder_margin_m) continue;
+      ++occluded;
+      ego += scan.kind[j] == SensorScan::kEgo;
+    }
+    if (checked > 0 && occluded >= o.min_cut_fraction * checked) view.bottom = 2 * ego > occluded ? Cut::kCrop : Cut::kOccluder;
+  }
+
+  // The two silhouette edges, and which extent of the box each one bounds.
+  const Eigen::Vector2d c = box.center_m.head<2>(), u = box.LengthAxis(), v = box.WidthAxis();
+  const double s_u = -c.dot(u), s_v = -c.dot(v);  // the sensor in the box's axes
+  const double hl = 0.5 * box.length_m, hw = 0.5 * box.width_m;
+  const bool thin = box.width_m < o.face_min_width_m;
+  const double az_c = std::atan2(c.y(), c.x());
+  int corner_lo = 0, corner_hi = 0;
+  double a_lo = 1e9, a_hi = -1e9;
+  for (int k = 0; k < 4; ++k) {
+    const double su = (k & 1) ? 1.0 : -1.0, sv = (k & 2) ? 1.0 : -1.0;
+    const Eigen::Vector2d p = c + su * hl * u + sv * hw * v;
+    double a = std::atan2(p.y(), p.x()) - az_c;
+    while (a > kPi) a -= kTwoPi;
+    while (a <= -kPi) a += kTwoPi;
+    if (a < a_lo) {
+      a_lo = a;
+      corner_lo = k;
+    }
+    if (a > a_hi) {
+      a_hi = a;
+      corner_hi = k;
+    }
+  }
+  const double near_u = s_u >= 0 ? 1.0 : -1.0, near_v = s_v >= 0 ? 1.0 : -1.0;
+  struct Edge {
+    int dir;              // -1: the low-azimuth edge, +1: the high one
+    int target;           // -1: end_min, +1: end_max, 0: width
+    Eigen::Vector2d line_point, line_dir;  // the face it bounds
+  };
+  std::vector<Edge> edges;
+  for (const auto& [dir, corner] : {std::pair<int, int>{-1, corner_lo}, std::pair<int, int>{+1, corner_hi}}) {
+    const double su = (corner & 1) ? 1.0 : -1.0;
+    Edge e{dir, 0, c, u};
+    if (thin || std::abs(s_u) <= hl || su != near_u) {
+      e.target = su > 0 ? 1 : -1;
+      e.line_point = c + (thin ? 0.0 : near_v * hw) * v;
+      e.line_dir = u;
+    } else {
+      e.target = 0;
+      e.line_point = c + su * hl * u;
+      e.line_dir = v;
+    }
+    edges.push_back(e);
+  }
+  view.width = thin ? Cut::kUnseen : Cut::kNone;
+  if (!thin && std::abs(s_v) <= hw && std::abs(s_u) > hl) {
+    // Seen end-on: the far end is behind the end face.
+    (near_u > 0 ? view.end_min : view.end_max) = Cut::kUnseen;
+  }
+  for (const Edge& e : edges) {
+    const int edge_rel = e.dir < 0 ? rel_lo : rel_hi;
+    int n = 0, occluded = 0, ego = 0, continues = 0;
+    int extreme_point = -1;
+    for (int r = 0; r < rows; ++r) {
+      const BeamExtent& b = beam[r];
+      if (b.lo_point < 0) continue;
+      const int ext = e.dir < 0 ? b.lo : b.hi;
+      const int point = e.dir < 0 ? b.lo_point : b.hi_point;
+      const double range = HorizontalRange(raw[point]);
+      const int tol = std::max(1, static_cast<int>(std::ceil(o.edge_tolerance_m / (std::max(range, 0.5) * col_rad))));
+      if (std::abs(ext - edge_rel) > tol) continue;
+      if (ext == edge_rel && extreme_point < 0) extreme_point = point;
+      ++n;
+      const int look = std::max(1, static_cast<int>(std::ceil(std::max(o.look_deg * kDeg, o.look_m / std::max(range, 0.5)) / col_rad)));
+      EdgeBeam outcome = EdgeBeam::kFree;
+      for (int dc = 1; dc <= look; ++dc) {
+        const int j = image.Nearest(c0 + ext + e.dir * dc, r);
+        if (j < 0) continue;
+        const Eigen::Vector3f& q = raw[j];
+        const double rq = HorizontalRange(q);
+        if (rq < range - o.occluder_margin_m) {
+          outcome = scan.kind[j] == SensorScan::kEgo ? EdgeBeam::kEgo : EdgeBeam::kOccluded;
+        } else if (scan.kind[j] == SensorScan::kObject) {
+          const Eigen::Vector2d w = q.head<2>().cast<double>() - e.line_point;
+          const double off = std::abs(w.x() * e.line_dir.y() - w.y() * e.line_dir.x());
+          if (off < o.continuation_m) outcome = EdgeBeam::kContinues;
+        }
+        break;
+      }
+      occluded += outcome == EdgeBeam::kOccluded;
+      ego += outcome == EdgeBeam::kEgo;
+      continues += outcome == EdgeBeam::kContinues;
+    }
+    Cut cut = Cut::kNone;
+    if (n > 0 && occluded + ego + continues >= o.min_cut_fraction * n) {
+      if (occluded + ego >= continues) cut = ego > occluded ? Cut::kCrop : Cut::kOccluder;
+      else cut = Cut::kUnseen;
+    }
+    if (cut == Cut::kNone && extreme_point >= 0) {
+      // The face continuing past the edge would enter the crop or leave the range.
+      const Eigen::Vector3f& p = raw[extreme_point];
+      for (double sign : {-1.0, 1.0}) {
+        const Eigen::Vector2d q2 = p.head<2>().cast<double>() + sign * 0.5 * e.line_dir;
+        double a = std::atan2(q2.y(), q2.x()) - std::atan2(p.y(), p.x());
+        while (a > kPi) a -= kTwoPi;
+        while (a <= -kPi) a += kTwoPi;
+        if (a * e.dir <= 0) continue;  // not outwards
+        const Eigen::Vector3f q(static_cast<float>(q2.x()), static_cast<float>(q2.y()), p.z());
+        if (InEgoCrop(q, crop)) cut = Cut::kCrop;
+        else if (q2.norm() > crop.max_range_m) cut = Cut::kRange;
+      }
+    }
+    Cut* slot = e.target == 0 ? &view.width : (e.target < 0 ? &view.end_min : &view.end_max);
+    if (cut != Cut::kNone && (*slot == Cut::kNone || (e.target == 0 && *slot == Cut::kUnseen))) *slot = cut;
+  }
+  return view;
+}
+
+}  // namespace skygraph::perception

@@ -1,0 +1,142 @@
+// What the sensor can and cannot see of a cluster (issue 8; the paper's
+// Fig. 2: the LiDAR scans the part ABCD of the bus, which is extended to
+// ABFE). For every cluster that could be (part of) a bus, each extent is
+// either measured or cut, and by what:
+//   top     by the highest beam (the cluster has returns of the top beam);
+//   bottom  by the lowest beam, by the ground removal (the bottom is within
+//           ground_cut_m of the ground), or by something in front of it (the
+//           returns just below the cluster's lowest ones are nearer: a car in
+//           front, the vehicle's own roof);
+//   ends    (along the length axis) by an occluder in front (a nearer return
+//           just outside the cluster's silhouette edge, in the same beam), by
+//           the crop (the face continues into the blind radius or the ego
+//           box, or the occluding returns are the vehicle's own), by the
+//           maximum range, or by the view itself ("unseen": the face goes on
+//           past the edge, sampled too sparsely to stay one cluster at a
+//           grazing angle, or the far end of a box seen end-on);
+//   width   measured when an end face is seen (an L-shaped cluster), else
+//           unseen (a single face: its depth is not observed).
+//
+// The test works on a range image of the scan as the sensor measured it
+// (raw directions, before deskewing): columns of column_deg in azimuth,
+// rows = the sensor model's beams (the PCD's `ring` when given, else the
+// beam nearest to the point's elevation), each cell holding the nearest
+// non-ground return. Only the columns around the clusters asked about are
+// filled, so a scan without bus-like clusters costs nothing.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "perception/oriented_box.h"
+#include "perception/point_cloud.h"
+#include "perception/segmentation.h"
+#include "perception/sensor_model.h"
+
+namespace skygraph::perception {
+
+enum class Cut : uint8_t { kNone, kTopBeam, kLowestBeam, kGround, kOccluder, kCrop, kRange, kUnseen };
+const char* CutName(Cut cut);
+
+struct VisibilityOptions {
+  double column_deg = 0.5;             // azimuth bin of the range image, degrees
+  double look_deg = 1.0;               // an occluder is looked for at least this far past an edge, degrees
+  double look_m = 0.6;                 // ... or this far at the edge's range, whichever is wider, metres
+  double occluder_margin_m = 0.5;      // a return this much nearer than the edge (horizontal range) is in front of it, metres
+  double continuation_m = 0.35;        // a return this close to the face's line past an edge continues the face, metres
+  double edge_tolerance_m = 0.3;       // beams whose extreme is within this of the silhouette edge define the edge, metres
+  double min_cut_fraction = 0.5;       // an edge (or the bottom) is cut when at least this fraction of its beams is
+  double face_min_width_m = 1.0;       // a cluster at least this wide shows an end face: its width is measured, metres
+  double ground_cut_m = 0.45;          // a bottom this close above the ground is cut by the ground removal, metres
+  double min_piece_length_m = 1.5;     // shorter clusters are not analysed (no bus, no piece of a bus face), metres
+  double max_hidden_bottom_m = 3.0;    // clusters whose bottom is higher above the ground are not analysed, metres
+                                       // (a bus's bottom hidden by a van or a car in front is lower)
+  std::string Validate() const;
+};
+
+// Every extent of one cluster, measured (kNone) or cut.
+struct ClusterView {
+  bool analysed = false;     // false: nothing is known (the cluster was not a candidate); every extent counts as measured
+  Cut top = Cut::kNone;
+  Cut bottom = Cut::kNone;
+  Cut end_min = Cut::kNone;  // the end at -length/2 along the box's length axis
+  Cut end_max = Cut::kNone;  // the end at +length/2
+  Cut width = Cut::kNone;    // kUnseen: one face only; kOccluder/kCrop/...: the end face's outer edge is cut
+  double top_gap_m = 0.0;    // a measured top: the height between the top's beam and the next beam up at its range, metres
+  double range_m = 0.0;      // horizontal range of the cluster's nearest return, metres
+  int CutEnds() const { return (end_min != Cut::kNone) + (end_max != Cut::kNone); }
+  // "top: top beam; ends: occluder / none; width: unseen" (for reasons and logs).
+  std::string Describe() const;
+};
+
+// The scan as the sensor measured it, for the visibility tests.
+struct SensorScan {
+  const Points* raw = nullptr;                 // every return in the sensor's frame at its own time (as read)
+  const std::vector<uint16_t>* ring = nullptr; // per raw point, or null / empty: rows from the elevation
+  const Points* cropped_frame = nullptr;       // the same returns in the frame the crop was applied in (deskewed)
+  const CropOptions* crop = nullptr;           // the crop: returns in its blind radius or ego box are the vehicle's own
+  std::vector<uint8_t> kind;                   // per raw point: kOther (ground, far), kObject (non-ground), kEgo
+  static constexpr uint8_t kOther = 0, kObject = 1, kEgo = 2;
+};
+
+class RangeImage {
+ public:
+  // Fills the cells of the wanted columns (column_deg bins of atan2(y, x)
+  // from 0) with the nearest object or ego return of scan whose horizontal
+  // range is at most the column's limit (farther returns can neither hide
+  // nor continue what is asked about; a limit of 0: the column is not wanted).
+  RangeImage(const SensorModel& model, double column_deg);
+  // Marks the vehicle's own returns it meets in scan->kind (kEgo).
+  void Build(SensorScan* scan, const std::vector<float>& range_limit_m);
+  int columns() const { return columns_; }
+  int rows() const { return rows_; }
+  // Azimuth column of a point: its pseudo-angle (one division, monotonic in
+  // the azimuth) through a table of 4096 bins per quadrant (0.02 deg).
+  int Column(const Eigen::Vector3f& p) const {
+    const float x = p.x(), y = p.y(), ax = std::abs(x), ay = std::abs(y);
+    if (ax + ay == 0.0f) return 0;
+    float a;
+    if (y >= 0.0f) a = x >= 0.0f ? y / (x + y) : 1.0f + ax / (ax + y);
+    else a = x < 0.0f ? 2.0f + ay / (ax + ay) : 3.0f + x / (x + ay);
+    return column_of_angle_[std::min(static_cast<size_t>(a * kAngleBins), column_of_angle_.size() - 1)];
+  }
+  // Raises *range_limit_m (sized columns()) over the columns of a box's
+  // footprint and extra_columns on both sides to its farthest corner plus margin_m.
+  void Want(const OrientedBox& box, int extra_columns, float margin_m, std::vector<float>* range_limit_m) const;
+  int Row(const Eigen::Vector3f& p, int raw_index) const;
+  // The cell (column * rows + row) of a raw point that Build binned, or -1.
+  int CellOf(int raw_index) const { return point_cell_[raw_index]; }
+  int ColumnOfCell(int cell) const { return cell / rows_; }
+  int RowOfCell(int cell) const { return cell % rows_; }
+  // Index (into scan.raw) of the nearest return of a cell, -1 when empty.
+  int Nearest(int column, int row) const { return cell_[Index(column, row)]; }
+  int Wrap(int column) const { return ((column % columns_) + columns_) % columns_; }
+
+ private:
+  size_t Index(int column, int row) const { return static_cast<size_t>(Wrap(column)) * rows_ + row; }
+  const SensorScan* scan_ = nullptr;
+  const SensorModel* model_ = nullptr;
+  static constexpr float kAngleBins = 4096.0f;  // per quadrant of the pseudo-angle
+  std::vector<int16_t> column_of_angle_;
+  std::vector<uint8_t> row_of_tan_;    // beam per bin of tan(elevation) over [-kTanLimit, kTanLimit]
+  float tan_scale_ = 0.0f;            // bins per unit of tan(elevation)
+  double column_rad_ = 0.0;
+  int columns_ = 0, rows_ = 0;
+  std::vector<int> cell_;
+  std::vector<float> cell_range_;
+  std::vector<int> point_cell_;  // per raw point
+};
+
+// The view of one cluster. raw_indices: its points in scan.raw; box: its
+// oriented box (deskewed frame, sensor at the origin); ground_z_m: the ground
+// under it; crop: what was cropped (ego box, blind radius, range).
+ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, const SensorModel& model,
+                           const std::vector<int>& raw_indices, const OrientedBox& box, double ground_z_m,
+                           const CropOptions& crop, const VisibilityOptions& options);
+
+}  // namespace skygraph::perception
