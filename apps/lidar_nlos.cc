@@ -4,10 +4,13 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <Eigen/Dense>
+
 #include "core/constants.h"
+#include "core/file_util.h"
+#include "core/geodesy.h"
 #include "core/line_reader.h"
 #include "perception/scan_io.h"
-#include "core/file_util.h"
 
 namespace skygraph {
 namespace {
@@ -45,9 +48,11 @@ std::string LidarNlosOptions::Validate() const {
   if (!(pose_max_gap_s >= 0.0)) return "lidar nlos: pose_max_gap_s must be >= 0";
   if (antenna_in_lidar_m && !antenna_in_lidar_m->allFinite()) return "lidar nlos: antenna_in_lidar_m must be finite";
   if (static_heading_deg && !std::isfinite(*static_heading_deg)) return "lidar nlos: static_heading_deg must be finite";
-  std::string v = detector.Validate();
-  if (!v.empty()) return v;
-  return los.Validate();
+  if (!(course_min_speed_mps > 0.0)) return "lidar nlos: course_min_speed_mps must be > 0";
+  for (const std::string& v : {detector.Validate(), tracker.Validate(), los.Validate()}) {
+    if (!v.empty()) return v;
+  }
+  return "";
 }
 
 Result<std::vector<LidarScanEntry>> ReadLidarIndex(const std::string& path) {
@@ -83,6 +88,8 @@ Result<RigFlags> ReadRigFlags(const std::string& path) {
   if (!reader.ok()) return reader.status();
   LineReader& in = *reader.value();
   RigFlags rig;
+  perception::LidarTurn turn;  // kept only when --lidar_rate_hz is given
+  bool has_rate = false;
   std::string line;
   while (in.Next(&line)) {
     const size_t hash = line.find('#');
@@ -106,9 +113,41 @@ Result<RigFlags> ReadRigFlags(const std::string& path) {
       rig.static_heading_deg = h;
     } else if (name == "lidar_model") {
       rig.lidar_model = value;
+    } else if (name == "ego_box_m") {
+      const std::vector<std::string> f = SplitFields(value, ',');
+      perception::AxisBox box;
+      bool ok = f.size() == 6;
+      for (size_t i = 0; ok && i < 6; ++i) {
+        double v = 0;
+        ok = ToDouble(f[i], &v);
+        (i < 3 ? box.min_m : box.max_m)[static_cast<int>(i % 3)] = static_cast<float>(v);
+      }
+      if (!ok || !(box.min_m.array() <= box.max_m.array()).all()) {
+        return Result<RigFlags>::Error(in.Where("--ego_box_m expects xmin,ymin,zmin,xmax,ymax,zmax in metres, min <= max"));
+      }
+      rig.ego_box_m = box;
+    } else if (name == "lidar_height_m") {
+      double h = 0;
+      if (!ToDouble(value, &h)) return Result<RigFlags>::Error(in.Where("--lidar_height_m expects metres"));
+      rig.lidar_height_m = h;
+    } else if (name == "lidar_rate_hz") {
+      double r = 0;
+      if (!ToDouble(value, &r) || !(r > 0.0 && r <= 100.0)) {
+        return Result<RigFlags>::Error(in.Where("--lidar_rate_hz expects turns per second in (0, 100]"));
+      }
+      turn.rate_hz = r;
+      has_rate = true;
+    } else if (name == "lidar_rotation") {
+      if (value != "ccw" && value != "cw") return Result<RigFlags>::Error(in.Where("--lidar_rotation expects ccw or cw"));
+      turn.ccw = value == "ccw";
+    } else if (name == "lidar_scan_start_azimuth_deg") {
+      double a = 0;
+      if (!ToDouble(value, &a)) return Result<RigFlags>::Error(in.Where("--lidar_scan_start_azimuth_deg expects degrees"));
+      turn.start_azimuth_rad = a * kDegToRad;
     }
   }
   if (!in.error().empty()) return Result<RigFlags>::Error(in.error());
+  if (has_rate) rig.lidar_turn = turn;
   return rig;
 }
 
@@ -142,22 +181,70 @@ Result<std::vector<PoseRow>> ReadPoseCsv(const std::string& path) {
   return out;
 }
 
-LidarNlosMarker::LidarNlosMarker(const LidarNlosOptions& options)
-    : options_(options), detector_(options.detector), classifier_([&] {
+std::optional<Eigen::Vector3d> DopplerVelocity(const MeasurementSet& set, const Eigen::Vector3d& position_ecef_m) {
+  // Range rate -lambda D = e . (v_sat - v_rx) + c (drift_rx - drift_sat), e towards the satellite:
+  // e . v_rx - b = e . v_sat - c drift_sat + lambda D, unknowns (v_rx, b = c drift_rx).
+  struct Row {
+    Eigen::Vector4d a;
+    double y;
+  };
+  std::vector<Row> rows;
+  for (const Measurement& m : set.meas) {
+    if (!m.Modelled() || !(m.range_m > 0.0) || !HasValue(m.doppler_hz) || !(m.frequency_hz > 0.0)) continue;
+    if (m.azel.elevation_rad < 10.0 * kDegToRad) continue;
+    const Eigen::Vector3d e = (m.sat_pos_rx_frame_m - position_ecef_m).normalized();
+    const double lambda = kSpeedOfLight_mps / m.frequency_hz;
+    Row r;
+    r.a << e, -1.0;
+    r.y = e.dot(m.sat_vel_rx_frame_mps) - kSpeedOfLight_mps * m.sat_state.clock_drift_sps + lambda * m.doppler_hz;
+    rows.push_back(r);
+  }
+  constexpr double kMaxResidual_mps = 1.0;
+  while (rows.size() >= 5) {
+    Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d b = Eigen::Vector4d::Zero();
+    for (const Row& r : rows) {
+      N += r.a * r.a.transpose();
+      b += r.a * r.y;
+    }
+    const Eigen::Vector4d x = N.ldlt().solve(b);
+    if (!x.allFinite()) return std::nullopt;
+    size_t worst = 0;
+    double worst_res = -1.0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const double res = std::abs(rows[i].a.dot(x) - rows[i].y);
+      if (res > worst_res) {
+        worst_res = res;
+        worst = i;
+      }
+    }
+    if (worst_res <= kMaxResidual_mps) return Eigen::Vector3d(x.head<3>());
+    rows.erase(rows.begin() + static_cast<long>(worst));
+  }
+  return std::nullopt;
+}
+
+RigMotion MotionFromSet(const MeasurementSet& set, const Eigen::Vector3d& position_ecef_m) {
+  RigMotion m;
+  m.position_ecef_m = position_ecef_m;
+  m.velocity_ecef_mps = DopplerVelocity(set, position_ecef_m);
+  return m;
+}
+
+LidarNlosMarker::LidarNlosMarker(const LidarNlosOptions& options, const perception::DetectorOptions& detector)
+    : options_(options), detector_(detector), classifier_([&] {
         perception::LosOptions los = options.los;
         perception::ParseNlosMethod(options.method, &los.method);
         return los;
-      }()) {}
+      }()), tracker_(options.tracker) {}
 
 Result<std::unique_ptr<LidarNlosMarker>> LidarNlosMarker::Open(const LogPaths& log, const LidarNlosOptions& options) {
   using R = Result<std::unique_ptr<LidarNlosMarker>>;
   const std::string invalid = options.Validate();
   if (!invalid.empty()) return R::Error(invalid);
   if (log.lidar_index.empty()) return R::Error(log.dir + "/lidar/index.csv: missing (LiDAR NLOS marks need the log's lidar/)");
-  std::unique_ptr<LidarNlosMarker> m(new LidarNlosMarker(options));
   auto scans = ReadLidarIndex(log.lidar_index);
   if (!scans.ok()) return scans.status();
-  m->scans_ = std::move(scans.value());
   RigFlags rig;
   if (!log.rig_flags.empty()) {
     auto r = ReadRigFlags(log.rig_flags);
@@ -170,16 +257,40 @@ Result<std::unique_ptr<LidarNlosMarker>> LidarNlosMarker::Open(const LogPaths& l
     return R::Error((log.rig_flags.empty() ? log.dir + "/rig.flags: missing" : log.rig_flags + ": no --antenna_in_lidar_m") +
                     " (the antenna position in the LiDAR frame is needed)");
   }
+  // The rig decides what is ego and which sensor it is, unless the user says otherwise.
+  perception::DetectorOptions detector = options.detector;
+  std::vector<std::string> warnings;
+  if (detector.lidar_model.empty() && !rig.lidar_model.empty()) {
+    if (perception::FindSensorModel(rig.lidar_model) != nullptr) {
+      detector.lidar_model = rig.lidar_model;
+    } else {
+      warnings.push_back(log.rig_flags + ": --lidar_model=" + rig.lidar_model + " is not one of " +
+                         perception::SensorModelNames() + ": the HDL-32E's beams and blind radius are assumed");
+    }
+  }
+  if (!detector.crop.ego_box && rig.ego_box_m) detector.crop.ego_box = rig.ego_box_m;
+  std::unique_ptr<LidarNlosMarker> m(new LidarNlosMarker(options, detector));
+  m->warnings_ = std::move(warnings);
+  m->scans_ = std::move(scans.value());
   m->antenna_in_lidar_m_ = *rig.antenna_in_lidar_m;
   if (rig.static_heading_deg) m->static_heading_rad_ = *rig.static_heading_deg * kDegToRad;
+  m->turn_ = rig.lidar_turn;
   if (!log.pose.empty()) {
     auto p = ReadPoseCsv(log.pose);
     if (!p.ok()) return p.status();
     m->poses_ = std::move(p.value());
   }
-  if (m->poses_.empty() && !m->static_heading_rad_) {
-    return R::Error(log.dir + ": neither pose.csv nor --static_heading_deg in rig.flags: the heading is unknown");
+  // The scan period (median spacing of the index): a track survives at least one missed scan.
+  if (m->scans_.size() >= 2) {
+    std::vector<double> dt;
+    for (size_t i = 1; i < m->scans_.size(); ++i) dt.push_back(m->scans_[i].time - m->scans_[i - 1].time);
+    std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+    m->scan_period_s_ = std::max(1e-3, dt[dt.size() / 2]);
   }
+  perception::TrackerOptions tracker = options.tracker;
+  tracker.max_unseen_s = std::max(tracker.max_unseen_s, 1.5 * m->scan_period_s_);
+  tracker.max_hidden_s = std::max(tracker.max_hidden_s, tracker.max_unseen_s);
+  m->tracker_ = perception::BusTracker(tracker);
   return m;
 }
 
@@ -199,7 +310,7 @@ int LidarNlosMarker::MatchScan(GpsTime t) const {
   return best;
 }
 
-Result<perception::RigAttitude> LidarNlosMarker::AttitudeAt(GpsTime t) const {
+Result<perception::RigAttitude> LidarNlosMarker::AttitudeAt(GpsTime t, std::string* source) const {
   if (!poses_.empty()) {
     const auto it = std::lower_bound(poses_.begin(), poses_.end(), t, [](const PoseRow& p, GpsTime x) { return p.time < x; });
     if (it != poses_.end() && it != poses_.begin()) {
@@ -211,6 +322,7 @@ Result<perception::RigAttitude> LidarNlosMarker::AttitudeAt(GpsTime t) const {
         r.roll_rad = a.attitude.roll_rad + w * (b.attitude.roll_rad - a.attitude.roll_rad);
         r.pitch_rad = a.attitude.pitch_rad + w * (b.attitude.pitch_rad - a.attitude.pitch_rad);
         r.heading_rad = a.attitude.heading_rad + w * WrapPi(b.attitude.heading_rad - a.attitude.heading_rad);
+        if (source != nullptr) *source = "pose.csv";
         return r;
       }
     }
@@ -222,44 +334,183 @@ Result<perception::RigAttitude> LidarNlosMarker::AttitudeAt(GpsTime t) const {
         nearest = &*c;
       }
     }
-    if (nearest != nullptr) return nearest->attitude;
+    if (nearest != nullptr) {
+      if (source != nullptr) *source = "pose.csv";
+      return nearest->attitude;
+    }
+  }
+  if (course_rad_) {
+    // The course of the velocity (turning at its last rate while moving), held while stopped.
+    perception::RigAttitude r;
+    r.heading_rad = *course_rad_ + (moving_ ? course_rate_radps_ * (t - motion_time_) : 0.0);
+    if (source != nullptr) *source = moving_ ? "course" : "held course";
+    return r;
   }
   if (static_heading_rad_) {
     perception::RigAttitude r;
     r.heading_rad = *static_heading_rad_;
+    if (source != nullptr) *source = "static";
     return r;
   }
   return Result<perception::RigAttitude>::Error("pose.csv has no attitude within " + std::to_string(options_.pose_max_gap_s) +
-                                                " s of " + t.ToString() + " and rig.flags has no --static_heading_deg");
+                                                " s of " + t.ToString() + ", the rig has not moved yet (no course) and " +
+                                                "rig.flags has no --static_heading_deg");
+}
+
+void LidarNlosMarker::UpdateMotion(GpsTime t, const RigMotion& motion) {
+  if (motion.position_ecef_m && !origin_ecef_m_) {
+    origin_ecef_m_ = *motion.position_ecef_m;
+    R_enu_ecef_ = RotationEnuFromEcef(EcefToLlh(*motion.position_ecef_m));
+  }
+  const Eigen::Vector3d v = motion.velocity_ecef_mps && origin_ecef_m_ ? Eigen::Vector3d(R_enu_ecef_ * *motion.velocity_ecef_mps)
+                                                                       : Eigen::Vector3d::Zero();
+  const double dt = have_motion_ ? t - motion_time_ : 0.0;
+  // Dead reckoning: smooth where the epochs' positions are not (metres of NLOS error).
+  if (have_motion_ && dt > 0.0 && dt <= 10.0) world_antenna_m_ += 0.5 * (velocity_enu_mps_ + v) * dt;
+  const double speed = v.head<2>().norm();
+  if (speed >= options_.course_min_speed_mps) {
+    const double course = std::atan2(v.x(), v.y());  // clockwise from north
+    course_rate_radps_ = moving_ && course_rad_ && dt > 0.0 ? WrapPi(course - *course_rad_) / dt : 0.0;
+    course_rad_ = course;
+    moving_ = true;
+  } else {
+    moving_ = false;
+    course_rate_radps_ = 0.0;
+  }
+  velocity_enu_mps_ = v;
+  motion_time_ = t;
+  have_motion_ = true;
+}
+
+Eigen::Vector3d LidarNlosMarker::WorldAntennaAt(GpsTime t) const {
+  return have_motion_ ? Eigen::Vector3d(world_antenna_m_ + velocity_enu_mps_ * (t - motion_time_)) : Eigen::Vector3d::Zero();
+}
+
+perception::ScanMotion LidarNlosMarker::MotionAt(GpsTime t, const perception::RigAttitude& attitude) const {
+  perception::ScanMotion m;
+  m.velocity_mps = perception::RotationEnuFromLidar(attitude).transpose() * velocity_enu_mps_;
+  // Body rates: from pose.csv around t, else the turning of the course.
+  constexpr double kHalfStep_s = 0.05;
+  auto before = AttitudeAt(t - kHalfStep_s), after = AttitudeAt(t + kHalfStep_s);
+  if (!poses_.empty() && before.ok() && after.ok()) {
+    const double k = 1.0 / (2.0 * kHalfStep_s);
+    m.angular_rate_radps = Eigen::Vector3d((after->roll_rad - before->roll_rad) * k,
+                                           -(after->pitch_rad - before->pitch_rad) * k,
+                                           -WrapPi(after->heading_rad - before->heading_rad) * k);
+  } else if (moving_) {
+    m.angular_rate_radps = Eigen::Vector3d(0.0, 0.0, -course_rate_radps_);
+  }
+  return m;
+}
+
+Result<const perception::DetectionResult*> LidarNlosMarker::Detect(size_t scan_index, bool with_motion) {
+  using R = Result<const perception::DetectionResult*>;
+  if (scan_index >= scans_.size()) return R::Error("scan index out of range");
+  auto it = cache_.find(scan_index);
+  if (it != cache_.end()) return &it->second;
+  auto read = perception::ReadScan(scans_[scan_index].path);
+  if (!read.ok()) return read.status();
+  const perception::Scan& scan = read.value();
+  // Deskew a raw scan: per-point times from its `time` field, else from the rig's turn.
+  std::vector<float> times;
+  if (options_.deskew && with_motion) {
+    if (!scan.time_s.empty()) times = scan.time_s;
+    else if (turn_) perception::PointTimesFromAzimuth(scan.points, *turn_, &times);
+  }
+  perception::ScanMotion motion;
+  if (!times.empty()) {
+    auto att = AttitudeAt(scans_[scan_index].time);
+    if (att.ok()) motion = MotionAt(scans_[scan_index].time, att.value());
+  }
+  perception::DetectionResult result;
+  if (!times.empty() && !motion.IsZero()) {
+    perception::Points deskewed;
+    perception::Deskew(scan.points, times, motion, 0.0, &deskewed);
+    result = detector_.Detect(deskewed, scan.points, scan.ring);
+  } else {
+    result = detector_.Detect(scan.points, scan.points, scan.ring);
+  }
+  return &cache_.emplace(scan_index, std::move(result)).first->second;
 }
 
 Result<const perception::DetectionResult*> LidarNlosMarker::Detections(size_t scan_index) {
-  if (scan_index >= scans_.size()) return Result<const perception::DetectionResult*>::Error("scan index out of range");
-  auto it = cache_.find(scan_index);
-  if (it == cache_.end()) {
-    auto scan = perception::ReadScan(scans_[scan_index].path);
-    if (!scan.ok()) return scan.status();
-    it = cache_.emplace(scan_index, detector_.Detect(scan.value().points)).first;
-  }
-  return &it->second;
+  return Detect(scan_index, false);
 }
 
-Result<bool> LidarNlosMarker::Mark(MeasurementSet* set, std::vector<LosMark>* marks_out) {
+Result<bool> LidarNlosMarker::TrackScans(GpsTime t) {
+  const GpsTime t0 = scans_.front().time;
+  while (next_track_scan_ < scans_.size() && scans_[next_track_scan_].time <= t + options_.match_tolerance_s) {
+    const size_t i = next_track_scan_++;
+    const GpsTime ts = scans_[i].time;
+    if (ts < t - tracker_.options().max_hidden_s) continue;  // older than any track could live
+    auto att = AttitudeAt(ts);
+    if (!att.ok()) continue;  // no heading yet: the epoch is not marked either (counted in Mark)
+    auto det = Detect(i, true);
+    if (!det.ok()) return det.status();
+    const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att.value());
+    const Eigen::Vector3d world = WorldAntennaAt(ts);
+    std::vector<perception::BusMeasurement> buses;
+    std::vector<perception::Box3> others;
+    for (const perception::Detection& d : det.value()->detections) {
+      if (!d.parts.empty() && !d.bus) continue;
+      if (d.bus) {
+        perception::BusMeasurement b;
+        b.box = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
+        b.box.center_m += world;
+        b.extension_m = std::max(d.extended.length_m - d.box.length_m, d.extended.width_m - d.box.width_m);
+        buses.push_back(b);
+      } else if (d.box.length_m >= 2.0 || d.box.TopZ() - d.ground_z_m >= 2.5) {
+        // Big enough to be what is left of a hidden bus.
+        perception::Box3 o = perception::BoxToEnu(d.box, antenna_in_lidar_m_, R_enu_lidar);
+        o.center_m += world;
+        others.push_back(o);
+      }
+    }
+    tracker_.Update(ts - t0, buses, others);
+  }
+  return true;
+}
+
+Result<bool> LidarNlosMarker::Mark(MeasurementSet* set, std::vector<LosMark>* marks_out, const RigMotion& motion) {
   last_ = LidarEpochReport();
   last_.time = set->time;
+  UpdateMotion(set->time, motion);
   const int scan = MatchScan(set->time);
+  auto att = AttitudeAt(set->time);
+  if (options_.track && att.ok()) {
+    auto tracked = TrackScans(set->time);
+    if (!tracked.ok()) return tracked.status();
+  }
   if (scan < 0) return false;
+  if (!att.ok()) {
+    ++epochs_without_heading_;
+    return false;
+  }
   last_.scan = scan;
   last_.scan_offset_s = scans_[scan].time - set->time;
-  auto det = Detections(static_cast<size_t>(scan));
-  if (!det.ok()) return det.status();
-  auto att = AttitudeAt(scans_[scan].time);
-  if (!att.ok()) return att.status();
   last_.attitude = att.value();
-  // Buses into the antenna's ENU frame (step 7).
-  const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att.value());
-  for (const perception::Detection& d : det.value()->detections) {
-    if (d.bus) last_.buses_enu.push_back(perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar));
+  AttitudeAt(set->time, &last_.heading_source);
+  // Buses into the antenna's ENU frame at the epoch's time (step 7).
+  if (options_.track) {
+    std::vector<perception::Box3> boxes = tracker_.Predict(set->time - scans_.front().time, &last_.track_ids);
+    const Eigen::Vector3d world = WorldAntennaAt(set->time);
+    for (perception::Box3& b : boxes) {
+      b.center_m -= world;
+      last_.buses_enu.push_back(b);
+    }
+  } else {
+    auto det = Detect(static_cast<size_t>(scan), true);
+    if (!det.ok()) return det.status();
+    auto att_scan = AttitudeAt(scans_[scan].time);
+    const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att_scan.ok() ? att_scan.value() : att.value());
+    // The scan's own time to the epoch's: the rig moved by v * (t_epoch - t_scan).
+    const Eigen::Vector3d shift = WorldAntennaAt(scans_[scan].time) - WorldAntennaAt(set->time);
+    for (const perception::Detection& d : det.value()->detections) {
+      if (!d.bus) continue;
+      perception::Box3 b = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
+      b.center_m += shift;
+      last_.buses_enu.push_back(b);
+    }
   }
   for (const perception::Box3& b : last_.buses_enu) {
     last_.edges.push_back(perception::ProjectTopEdge(b, classifier_.options().edge_step_deg * kDegToRad));

@@ -1,9 +1,12 @@
-// LiDAR NLOS marks for the solve pipeline (issue 3): for each GNSS epoch, the
-// scan nearest in time (within half a scan period) is run through the bus
-// detector once (cached), its buses are put into the antenna's ENU frame with
-// the rig (rig.flags: --antenna_in_lidar_m, --static_heading_deg; pose.csv:
-// roll/pitch/heading), and every satellite whose geometry is current gets a
-// line-of-sight state and a reason (perception/skyplot.h).
+// LiDAR NLOS marks for the solve pipeline (issues 3 and 8): for each GNSS
+// epoch, the log's scans are run through the bus detector (each once,
+// cached), deskewed with the rig's motion when they are raw, their buses
+// are put into the antenna's ENU frame at the epoch's time with the rig
+// (rig.flags: --antenna_in_lidar_m, --ego_box_m, --lidar_model, the LiDAR's
+// turn; pose.csv: roll/pitch/heading; else the course of the caller's
+// velocity, else --static_heading_deg), optionally tracked over the scans,
+// and every satellite whose geometry is current gets a line-of-sight state
+// and a reason (perception/skyplot.h). docs/perception.md, steps 10-11.
 #pragma once
 
 #include <map>
@@ -19,7 +22,9 @@
 #include "core/measurement.h"
 #include "core/status.h"
 #include "perception/bus_detector.h"
+#include "perception/deskew.h"
 #include "perception/skyplot.h"
+#include "perception/tracker.h"
 
 namespace skygraph {
 
@@ -27,11 +32,18 @@ struct LidarNlosOptions {
   std::string method = "geometric";  // NLOS decision: "paper" (Algorithm 2) or "geometric" (ray vs box)
   double match_tolerance_s = 0.05;   // a scan serves the epoch within this time, seconds (half a 10 Hz period)
   double pose_max_gap_s = 1.0;       // pose.csv rows are interpolated across gaps up to this, seconds
-  perception::DetectorOptions detector;  // detection pipeline defaults (docs/perception.md)
+  // Detection pipeline defaults (docs/perception.md). detector.lidar_model
+  // and detector.crop.ego_box, when set, override rig.flags.
+  perception::DetectorOptions detector;
   perception::LosOptions los;            // thresholds; its method is set from `method`
   // Overrides of rig.flags (a command-line flag wins over the flag file).
   std::optional<Eigen::Vector3d> antenna_in_lidar_m;  // metres, LiDAR frame
   std::optional<double> static_heading_deg;           // degrees clockwise from north
+  // Moving scenes (docs/perception.md, step 10).
+  bool deskew = true;                    // deskew raw scans (per-point time, or from the rig's turn) with the rig's motion
+  bool track = true;                     // track buses over every scan up to the epoch (perception/tracker.h); false: the nearest scan only
+  perception::TrackerOptions tracker;
+  double course_min_speed_mps = 1.0;     // without pose.csv the heading is the course of the velocity above this speed, m/s
   std::string Validate() const;  // "" when valid
 };
 
@@ -42,11 +54,16 @@ struct LidarScanEntry {
 };
 Result<std::vector<LidarScanEntry>> ReadLidarIndex(const std::string& path);
 
-// rig.flags (gflags flag file). Unknown flags are ignored (other tools' flags).
+// rig.flags (gflags flag file, docs/log_format.md). Unknown flags are
+// ignored (other tools' flags); a known flag with a bad value is an error
+// naming the line.
 struct RigFlags {
   std::optional<Eigen::Vector3d> antenna_in_lidar_m;
   std::optional<double> static_heading_deg;
   std::string lidar_model;
+  std::optional<perception::AxisBox> ego_box_m;     // --ego_box_m=xmin,ymin,zmin,xmax,ymax,zmax
+  std::optional<double> lidar_height_m;             // informative
+  std::optional<perception::LidarTurn> lidar_turn;  // when --lidar_rate_hz is given (with --lidar_rotation, --lidar_scan_start_azimuth_deg)
 };
 Result<RigFlags> ReadRigFlags(const std::string& path);
 
@@ -57,13 +74,28 @@ struct PoseRow {
 };
 Result<std::vector<PoseRow>> ReadPoseCsv(const std::string& path);
 
+// The rig's motion at an epoch, as the caller's GNSS solution gives it.
+struct RigMotion {
+  std::optional<Eigen::Vector3d> position_ecef_m;  // the antenna
+  std::optional<Eigen::Vector3d> velocity_ecef_mps;
+};
+// The antenna's velocity from the epoch's Dopplers at a known position: least
+// squares for the velocity and one clock drift over the satellites above
+// 10 deg with current geometry; the worst residual is dropped while it
+// exceeds 1 m/s (reflected signals). nullopt with fewer than 5 left.
+std::optional<Eigen::Vector3d> DopplerVelocity(const MeasurementSet& set, const Eigen::Vector3d& position_ecef_m);
+// {position, DopplerVelocity}: what the call sites hand to Mark.
+RigMotion MotionFromSet(const MeasurementSet& set, const Eigen::Vector3d& position_ecef_m);
+
 // What the last Mark() saw (for skyplots and reports).
 struct LidarEpochReport {
   GpsTime time;
   int scan = -1;               // index in scans(), -1 when no scan matched
   double scan_offset_s = 0.0;  // scan time - epoch time
   perception::RigAttitude attitude;
-  std::vector<perception::Box3> buses_enu;     // extended buses, antenna ENU
+  std::string heading_source;                  // "pose.csv", "course", "held course", "static"
+  std::vector<perception::Box3> buses_enu;     // extended buses at the epoch's time, antenna ENU
+  std::vector<int> track_ids;                  // per bus when tracking
   std::vector<perception::SkyplotEdge> edges;  // their top edges in the skyplot
   std::vector<perception::SatDirection> sats;
   std::vector<LineOfSight> los;                // per sats entry
@@ -78,33 +110,66 @@ class LidarNlosMarker {
   // Sets m.los for every measurement of *set whose geometry is current
   // (Modelled() and range_m > 0, i.e. after UpdateGeometry / a solve) and
   // appends one LosMark per marked measurement to *marks_out (may be null).
-  // Returns false when no scan is within the tolerance (states stay as they are).
-  Result<bool> Mark(MeasurementSet* set, std::vector<LosMark>* marks_out);
+  // motion: the rig's position and velocity at the epoch (for deskewing,
+  // tracking and the heading without pose.csv); none: a static rig.
+  // Returns false when no scan is within the tolerance, or the heading is
+  // not known yet (states stay as they are; both are counted).
+  Result<bool> Mark(MeasurementSet* set, std::vector<LosMark>* marks_out, const RigMotion& motion = RigMotion());
 
-  // Detections of one scan of the index, computed once and cached.
+  // Detections of one scan of the index (deskewed with the motion of the
+  // epoch that used it, if any), computed once and cached.
   Result<const perception::DetectionResult*> Detections(size_t scan_index);
   // Nearest scan to t within the tolerance, or -1.
   int MatchScan(GpsTime t) const;
-  // Attitude at t: pose.csv (interpolated), else the static heading.
-  Result<perception::RigAttitude> AttitudeAt(GpsTime t) const;
+  // Attitude at t: pose.csv (interpolated), else the course of the
+  // velocity (held while stopped), else the static heading.
+  // source (optional): "pose.csv", "course", "held course" or "static".
+  Result<perception::RigAttitude> AttitudeAt(GpsTime t, std::string* source = nullptr) const;
 
   const std::vector<LidarScanEntry>& scans() const { return scans_; }
   const LidarEpochReport& last() const { return last_; }
   const LidarNlosOptions& options() const { return options_; }
   const Eigen::Vector3d& antenna_in_lidar_m() const { return antenna_in_lidar_m_; }
+  const perception::DetectorOptions& detector_options() const { return detector_.options(); }
   int scans_detected() const { return static_cast<int>(cache_.size()); }
+  int epochs_without_heading() const { return epochs_without_heading_; }
+  // Notes about the rig (an unknown --lidar_model, ...), for the programs to print.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
-  explicit LidarNlosMarker(const LidarNlosOptions& options);
+  explicit LidarNlosMarker(const LidarNlosOptions& options, const perception::DetectorOptions& detector);
+  // The rig's velocity (ENU) and world position (dead-reckoned) from the epoch's motion.
+  void UpdateMotion(GpsTime t, const RigMotion& motion);
+  perception::ScanMotion MotionAt(GpsTime t, const perception::RigAttitude& attitude) const;
+  Eigen::Vector3d WorldAntennaAt(GpsTime t) const;
+  Result<const perception::DetectionResult*> Detect(size_t scan_index, bool with_motion);
+  Result<bool> TrackScans(GpsTime t);
+
   LidarNlosOptions options_;
   perception::BusDetector detector_;
   perception::LosClassifier classifier_;
+  perception::BusTracker tracker_;
   std::vector<LidarScanEntry> scans_;
   std::vector<PoseRow> poses_;
   Eigen::Vector3d antenna_in_lidar_m_ = Eigen::Vector3d::Zero();
   std::optional<double> static_heading_rad_;
+  std::optional<perception::LidarTurn> turn_;
   std::map<size_t, perception::DetectionResult> cache_;
   LidarEpochReport last_;
+  std::vector<std::string> warnings_;
+  int epochs_without_heading_ = 0;
+  // Motion state: ENU at the first known position; the antenna dead-reckoned there.
+  std::optional<Eigen::Vector3d> origin_ecef_m_;
+  Eigen::Matrix3d R_enu_ecef_ = Eigen::Matrix3d::Identity();
+  GpsTime motion_time_;
+  bool have_motion_ = false;
+  Eigen::Vector3d world_antenna_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_enu_mps_ = Eigen::Vector3d::Zero();
+  std::optional<double> course_rad_;     // last course of a moving rig
+  double course_rate_radps_ = 0.0;
+  bool moving_ = false;
+  size_t next_track_scan_ = 0;
+  double scan_period_s_ = 0.1;
 };
 
 }  // namespace skygraph

@@ -5,12 +5,14 @@ add_library(skygraph_perception
   bus_classifier.cc
   bus_detector.cc
   clustering.cc
+  deskew.cc
   oriented_box.cc
   rig.cc
   scan_io.cc
   segmentation.cc
   sensor_model.cc
   skyplot.cc
+  tracker.cc
   visibility.cc
 )
 target_include_directories(skygraph_perception PUBLIC ${PROJECT_SOURCE_DIR})

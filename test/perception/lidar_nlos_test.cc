@@ -80,6 +80,7 @@ TEST(LidarNlos, MarksTheSatelliteBehindTheBus) {
     const std::string dir = MakeLog(std::string("a") + method, kRig, "");
     LidarNlosOptions o;
     o.method = method;
+    o.track = false;  // one scan per epoch: the road-only scan has no bus
     ASSERT_EQ(o.Validate(), "");
     auto marker = LidarNlosMarker::Open(Paths(dir), o);
     ASSERT_TRUE(marker.ok()) << marker.message();
@@ -153,8 +154,17 @@ TEST(LidarNlos, OpenErrorsNameTheFile) {
   EXPECT_NE(LidarNlosMarker::Open(none, o).message().find("lidar/index.csv: missing"), std::string::npos);
   const std::string no_antenna = MakeLog("noant", "--static_heading_deg=10\n", "");
   EXPECT_NE(LidarNlosMarker::Open(Paths(no_antenna), o).message().find("no --antenna_in_lidar_m"), std::string::npos);
+  // Neither pose.csv nor a static heading: the heading comes from the course of the
+  // caller's velocity; a static rig's epochs stay unmarked, and are counted.
   const std::string no_heading = MakeLog("nohead", "--antenna_in_lidar_m=0,0,0\n", "");
-  EXPECT_NE(LidarNlosMarker::Open(Paths(no_heading), o).message().find("heading is unknown"), std::string::npos);
+  auto unknown = LidarNlosMarker::Open(Paths(no_heading), o);
+  ASSERT_TRUE(unknown.ok()) << unknown.message();
+  MeasurementSet still = Epoch(100.0);
+  auto r0 = unknown.value()->Mark(&still, nullptr);
+  ASSERT_TRUE(r0.ok()) << r0.message();
+  EXPECT_FALSE(r0.value());
+  EXPECT_EQ(unknown.value()->epochs_without_heading(), 1);
+  EXPECT_EQ(still.meas[0].los.state, LosState::kUnknown);
   o.static_heading_deg = 45.0;  // a command-line override
   EXPECT_TRUE(LidarNlosMarker::Open(Paths(no_heading), o).ok());
   const std::string bad = MakeLog("bad", "--antenna_in_lidar_m=0,0\n", "");

@@ -1,0 +1,83 @@
+// Bus tracks over scans (issue 8, "moving scenes"): a bus seen in earlier
+// scans is kept while it is partly hidden, every scan between two GNSS
+// epochs is used (a 10 Hz LiDAR against a 1 Hz receiver), and each bus is
+// predicted to the epoch's time.
+//
+// Frame: a fixed local level frame (x east, y north, z up, metres) chosen by
+// the caller (apps/lidar_nlos.h puts the buses there with the rig's pose).
+// Times: seconds from an origin chosen by the caller.
+//
+// Per track a constant-velocity Kalman filter on the footprint centre,
+// state (x, y, vx, vy):
+//   predict  x' = F x, P' = F P F^T + Q,  F = [I dt I; 0 I],
+//            Q = q [dt^3/3 I, dt^2/2 I; dt^2/2 I, dt I],  q = accel_sigma^2
+//   update   z = the extended box's centre, H = [I 0], R = the detection's
+//            covariance: position_sigma^2 across the bus, plus (extension/2)^2
+//            along it (an extended box's centre is only as good as the
+//            guess of the unseen part).
+// Association: a detection can update a track when its centre is within
+// gate_m of the track's predicted centre; pairs are assigned globally
+// nearest first. Unassigned detections start tracks. A track not detected
+// as a bus is kept while a non-bus cluster stands inside its predicted
+// footprint (the bus, partly hidden, no longer looks like one) for at most
+// max_hidden_s, and without any cluster there for at most max_unseen_s.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "perception/rig.h"
+
+namespace skygraph::perception {
+
+struct TrackerOptions {
+  double gate_m = 3.0;                   // a detection this close to a predicted centre can update the track, metres
+  double support_margin_m = 0.5;         // a cluster within the predicted footprint grown by this supports it, metres
+  double max_unseen_s = 0.5;             // a track with no detection and no support for this long is dropped, seconds
+  double max_hidden_s = 3.0;             // a track not detected as a bus for this long is dropped, seconds
+  double accel_sigma_mps2 = 2.0;         // white-noise acceleration of the constant-velocity model, m/s^2
+  double position_sigma_m = 0.3;         // a detected centre's noise across the bus, metres
+  double initial_speed_sigma_mps = 8.0;  // a new track's velocity uncertainty, m/s
+  double max_speed_mps = 30.0;           // a track faster than this is reset to the detection, m/s
+  std::string Validate() const;
+};
+
+// One bus detection of a scan, in the tracker's frame.
+struct BusMeasurement {
+  Box3 box;                 // the extended box
+  double extension_m = 0.0; // how much of its length is extended beyond what is seen, metres
+};
+
+struct Track {
+  int id = 0;
+  Eigen::Vector4d state = Eigen::Vector4d::Zero();  // x, y (m), vx, vy (m/s)
+  Eigen::Matrix4d cov = Eigen::Matrix4d::Identity();
+  double time_s = 0.0;      // of the state
+  Box3 box;                 // the last detection's box, centred at the state
+  double last_bus_s = 0.0;  // last detected as a bus
+  double last_seen_s = 0.0; // last detected or supported
+  int hits = 0;             // detections
+};
+
+class BusTracker {
+ public:
+  explicit BusTracker(const TrackerOptions& options) : options_(options) {}
+  // One scan at time t_s (not before the previous one): its buses and the
+  // boxes of its other clusters, in the tracker's frame.
+  void Update(double t_s, const std::vector<BusMeasurement>& buses, const std::vector<Box3>& others);
+  // Every track's box predicted to t_s (>= the last update), with its id.
+  std::vector<Box3> Predict(double t_s, std::vector<int>* ids = nullptr) const;
+  const std::vector<Track>& tracks() const { return tracks_; }
+  const TrackerOptions& options() const { return options_; }
+  int tracks_started() const { return next_id_; }
+
+ private:
+  void PredictTrack(Track* t, double t_s) const;
+  TrackerOptions options_;
+  std::vector<Track> tracks_;
+  int next_id_ = 0;
+};
+
+}  // namespace skygraph::perception
