@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "apps/sim/lidar.h"
 #include "apps/sim/scene.h"
 
 namespace skygraph::sim {
@@ -31,7 +32,8 @@ std::string WriteScenario(const std::string& name, const std::string& extra) {
 }
 
 TEST(Scenario, ShippedScenariosAreValid) {
-  for (const char* name : {"busstop_static.flags", "street_dynamic.flags", "open_sky.flags"}) {
+  for (const char* name : {"busstop_static.flags", "street_dynamic.flags", "open_sky.flags", "paper_static.flags",
+                           "overtaking.flags", "random_street.flags"}) {
     auto o = ReadScenarioFile(Config(name));
     ASSERT_TRUE(o.ok()) << name << ": " << o.message();
     EXPECT_EQ(o->source, Config(name));
@@ -48,6 +50,27 @@ TEST(Scenario, ShippedScenariosAreValid) {
   EXPECT_GE(busstop->lidar_height_m, 1.8);
   EXPECT_LE(busstop->lidar_height_m, 2.1);
   EXPECT_GT(busstop->antenna_in_lidar_m.z(), 0.0);
+  // The paper's setup: a tripod, the LiDAR below 1 m, the bus's near side 2 m away.
+  auto paper = ReadScenarioFile(Config("paper_static.flags"));
+  ASSERT_TRUE(paper.ok());
+  EXPECT_FALSE(paper->rig_car);
+  EXPECT_LT(paper->lidar_height_m, 1.0);
+  ASSERT_EQ(paper->vehicles[0].type, VehicleType::kBus);
+  EXPECT_NEAR(paper->vehicles[0].lateral_m - 0.5 * paper->bus_size_m.y() - paper->rig_lateral_m, 2.0, 1e-9);
+  // Overtaking: a moving car, buses in the kerb lane 2.3 m from the LiDAR, raw scans, every scan.
+  auto overtaking = ReadScenarioFile(Config("overtaking.flags"));
+  ASSERT_TRUE(overtaking.ok());
+  EXPECT_GT(overtaking->rig_speed_mps, 0.0);
+  EXPECT_TRUE(overtaking->lidar_distortion);
+  EXPECT_EQ(overtaking->lidar_keep_every, 1);
+  int passing = 0;
+  for (const VehicleSpec& v : overtaking->vehicles) {
+    if (v.type != VehicleType::kBus) continue;
+    ++passing;
+    EXPECT_GT(v.speed_mps, overtaking->rig_speed_mps);
+    EXPECT_NEAR(v.lateral_m - 0.5 * overtaking->bus_size_m.y() - overtaking->rig_lateral_m, 2.3, 1e-9);
+  }
+  EXPECT_EQ(passing, 5);
 }
 
 TEST(Scenario, ValidTestScenarioParses) {
@@ -167,13 +190,27 @@ TEST(Scene, BusBesideTheRigBlocksTheSkyOnItsSide) {
   const auto r = scene.FindReflection(snap, rig.antenna_enu_m, dir(0.0, 40.0));
   ASSERT_TRUE(r.has_value());
   EXPECT_NEAR(r->excess_m, 2.0 * 17.3 * std::cos(40.0 * M_PI / 180.0), 1e-6);
-  // The LiDAR sees the ground 1.95 m below it past the bonnet of its car,
-  // and its own car's roof (no return: closer than the minimum range) right below.
-  const double s10 = std::sin(10.0 * M_PI / 180.0), c10 = std::cos(10.0 * M_PI / 180.0);
-  const auto hit = snap.Cast(rig.lidar_enu_m, Eigen::Vector3d(c10, 0.0, -s10), 70.0, 1.0);
-  ASSERT_TRUE(hit.has_value());
-  EXPECT_NEAR(hit->range_m, 1.95 / s10, 1e-9);
-  EXPECT_FALSE(snap.Cast(rig.lidar_enu_m, Eigen::Vector3d(0.6, 0.0, -0.8), 70.0, 1.0).has_value());
+  // Straight ahead the LiDAR sees the ground 1.95 m below it past the bonnet
+  // of its car with the beam at -10.67 deg, and its own car's roof (no
+  // return: closer than the minimum range) with the lowest beam.
+  LidarOptions lo = LidarOptionsOf(o.value());
+  lo.scan_start_azimuth_deg = 0.0;  // column 0 looks straight ahead
+  LidarScanner scanner(scene, lo);
+  const LidarReturns& scan = scanner.Scan(0.0);
+  const Eigen::Vector3f ahead_15(std::cos(Hdl32BeamElevation_rad(15)), 0.0f, std::sin(Hdl32BeamElevation_rad(15)));
+  const Eigen::Vector3f ahead_0(std::cos(Hdl32BeamElevation_rad(0)), 0.0f, std::sin(Hdl32BeamElevation_rad(0)));
+  int found_15 = 0, found_0 = 0;
+  for (size_t i = 0; i < scan.range_m.size(); ++i) {
+    if ((scan.dir_lidar[i] - ahead_15).norm() < 1e-5) {
+      ++found_15;
+      EXPECT_NEAR(scan.range_m[i], 1.95 / -std::sin(Hdl32BeamElevation_rad(15)), 1e-4);
+      EXPECT_EQ(scan.kind[i], ObjectKind::kGround);
+      EXPECT_EQ(scan.ring[i], 15);
+    }
+    found_0 += (scan.dir_lidar[i] - ahead_0).norm() < 1e-5;
+  }
+  EXPECT_EQ(found_15, 1);
+  EXPECT_EQ(found_0, 0);
 }
 
 }  // namespace
