@@ -49,6 +49,7 @@ std::string LidarNlosOptions::Validate() const {
   if (antenna_in_lidar_m && !antenna_in_lidar_m->allFinite()) return "lidar nlos: antenna_in_lidar_m must be finite";
   if (static_heading_deg && !std::isfinite(*static_heading_deg)) return "lidar nlos: static_heading_deg must be finite";
   if (!(course_min_speed_mps > 0.0)) return "lidar nlos: course_min_speed_mps must be > 0";
+  if (!(look_face_margin_m > 0.0)) return "lidar nlos: look_face_margin_m must be > 0";
   for (const std::string& v : {detector.Validate(), tracker.Validate(), los.Validate()}) {
     if (!v.empty()) return v;
   }
@@ -424,12 +425,13 @@ Result<const perception::DetectionResult*> LidarNlosMarker::Detect(size_t scan_i
   }
   perception::DetectionResult result;
   if (!times.empty() && !motion.IsZero()) {
-    perception::Points deskewed;
-    perception::Deskew(scan.points, times, motion, 0.0, &deskewed);
-    result = detector_.Detect(deskewed, scan.points, scan.ring);
+    perception::Deskew(scan.points, times, motion, 0.0, &last_points_);
+    result = detector_.Detect(last_points_, scan.points, scan.ring);
   } else {
+    last_points_ = scan.points;
     result = detector_.Detect(scan.points, scan.points, scan.ring);
   }
+  last_points_scan_ = scan_index;
   return &cache_.emplace(scan_index, std::move(result)).first->second;
 }
 
@@ -450,23 +452,28 @@ Result<bool> LidarNlosMarker::TrackScans(GpsTime t) {
     const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att.value());
     const Eigen::Vector3d world = WorldAntennaAt(ts);
     std::vector<perception::BusMeasurement> buses;
-    std::vector<perception::Box3> others;
     for (const perception::Detection& d : det.value()->detections) {
-      if (!d.parts.empty() && !d.bus) continue;
-      if (d.bus) {
-        perception::BusMeasurement b;
-        b.box = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
-        b.box.center_m += world;
-        b.extension_m = std::max(d.extended.length_m - d.box.length_m, d.extended.width_m - d.box.width_m);
-        buses.push_back(b);
-      } else if (d.box.length_m >= 2.0 || d.box.TopZ() - d.ground_z_m >= 2.5) {
-        // Big enough to be what is left of a hidden bus.
-        perception::Box3 o = perception::BoxToEnu(d.box, antenna_in_lidar_m_, R_enu_lidar);
-        o.center_m += world;
-        others.push_back(o);
-      }
+      if (!d.bus) continue;
+      perception::BusMeasurement b;
+      b.box = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
+      b.box.center_m += world;
+      b.extension_m = std::max(d.extended.length_m - d.box.length_m, d.extended.width_m - d.box.width_m);
+      buses.push_back(b);
     }
-    tracker_.Update(ts - t0, buses, others);
+    if (last_points_scan_ != i) {  // detected before (cached): read its points again
+      auto scan = perception::ReadScan(scans_[i].path);
+      if (!scan.ok()) return scan.status();
+      last_points_ = std::move(scan.value().points);
+      last_points_scan_ = i;
+    }
+    // A predicted bus, back in the scan's frame: what do its rays show?
+    const auto look = [&](const perception::Box3& world_box) {
+      perception::Box3 b = world_box;
+      b.center_m = R_enu_lidar.transpose() * (world_box.center_m - world) + antenna_in_lidar_m_;
+      b.axes = R_enu_lidar.transpose() * world_box.axes;
+      return perception::LookInto(last_points_, b, options_.look_face_margin_m);
+    };
+    tracker_.Update(ts - t0, buses, look);
   }
   return true;
 }

@@ -43,6 +43,7 @@ struct LidarNlosOptions {
   bool deskew = true;                    // deskew raw scans (per-point time, or from the rig's turn) with the rig's motion
   bool track = true;                     // track buses over every scan up to the epoch (perception/tracker.h); false: the nearest scan only
   perception::TrackerOptions tracker;
+  double look_face_margin_m = 0.7;       // a return this close to a predicted bus's face is the bus (tracking), metres
   double course_min_speed_mps = 1.0;     // without pose.csv the heading is the course of the velocity above this speed, m/s
   std::string Validate() const;  // "" when valid
 };
@@ -155,6 +156,8 @@ class LidarNlosMarker {
   std::optional<double> static_heading_rad_;
   std::optional<perception::LidarTurn> turn_;
   std::map<size_t, perception::DetectionResult> cache_;
+  perception::Points last_points_;  // the points (deskewed) of the last scan Detect read
+  size_t last_points_scan_ = static_cast<size_t>(-1);
   LidarEpochReport last_;
   std::vector<std::string> warnings_;
   int epochs_without_heading_ = 0;

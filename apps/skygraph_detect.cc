@@ -244,17 +244,7 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
     return 1;
   }
   LidarNlosMarker& marker = *marker_r.value();
-  // Every scan's boxes (each detected once; the marker reuses the cache).
-  int buses = 0;
-  for (size_t i = 0; i < marker.scans().size(); ++i) {
-    auto det = marker.Detections(i);
-    if (!det.ok()) {
-      std::cerr << "skygraph_detect: " << det.message() << "\n";
-      return 1;
-    }
-    WriteBoxes(boxes, Basename(marker.scans()[i].path), *det.value());
-    buses += det.value()->NumBuses();
-  }
+  for (const std::string& w : marker.warnings()) std::cerr << "warning: " << w << "\n";
   // Receiver positions: truth.csv, else the snapshot solver (wls_esf).
   std::unique_ptr<Truth> truth;
   if (!paths->truth.empty()) {
@@ -303,10 +293,10 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
         ++no_position;
         continue;
       }
-      last = sol.pos_ecef_m;
+      last = pos = sol.pos_ecef_m;
     }
     std::vector<LosMark> marks;
-    auto r = marker.Mark(&set, &marks);
+    auto r = marker.Mark(&set, &marks, MotionFromSet(set, pos));
     if (!r.ok()) {
       std::cerr << "skygraph_detect: " << r.message() << "\n";
       std::fclose(nlos);
@@ -337,6 +327,17 @@ int RunLog(const std::string& dir, const LidarNlosOptions& o, std::FILE* boxes) 
   if (std::fclose(nlos) != 0 || bad) {
     std::cerr << "skygraph_detect: nlos.csv: write error\n";
     return 1;
+  }
+  // Every scan's boxes, after the epochs: a scan an epoch used is deskewed with its motion (cached).
+  int buses = 0;
+  for (size_t i = 0; i < marker.scans().size(); ++i) {
+    auto det = marker.Detections(i);
+    if (!det.ok()) {
+      std::cerr << "skygraph_detect: " << det.message() << "\n";
+      return 1;
+    }
+    WriteBoxes(boxes, Basename(marker.scans()[i].path), *det.value());
+    buses += det.value()->NumBuses();
   }
   for (const std::string& m : obs.stats().messages) std::cerr << "warning: " << m << "\n";
   std::cout << marker.scans().size() << " scan(s), " << buses << " bus detection(s); " << epochs << " epoch(s), "

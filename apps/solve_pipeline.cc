@@ -346,7 +346,7 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
       if (lidar_position.norm() >= 6.0e6) {
         UpdateGeometry(lidar_position, nav, config.measurement, &set);
         lidar_marks.clear();
-        auto served = lidar->Mark(&set, &lidar_marks);
+        auto served = lidar->Mark(&set, &lidar_marks, MotionFromSet(set, lidar_position));
         if (!served.ok()) return served.status();
         if (served.value()) ++summary.lidar_epochs;
         for (const LosMark& m : lidar_marks) {

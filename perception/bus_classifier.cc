@@ -30,6 +30,7 @@ std::string BusClassOptions::Validate() const {
   if (!(min_height_m >= 0 && min_height_m <= max_height_m)) return "bus class: need 0 <= min_height_m <= max_height_m";
   if (!(max_bottom_above_ground_m >= 0)) return "bus class: max_bottom_above_ground_m must be >= 0";
   if (min_points < 1) return "bus class: min_points must be >= 1";
+  if (!(min_seen_height_m >= 0)) return "bus class: min_seen_height_m must be >= 0";
   if (!(size_tolerance_m >= 0 && cut_min_length_m >= 0)) return "bus class: size_tolerance_m and cut_min_length_m must be >= 0";
   if (!(tall_min_height_m >= 0 && tall_min_width_m >= 0 && tall_min_length_m >= 0 && tall_min_band_fill >= 0)) {
     return "bus class: the tall_* values must be >= 0";
@@ -51,7 +52,7 @@ SeenSize SizeFromView(const OrientedBox& b, double ground_z_m, const ClusterView
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double tol = o.size_tolerance_m;
   SeenSize s;
-  s.length_m = {b.length_m - tol, v.CutEnds() > 0 ? kInf : b.length_m + tol};
+  s.length_m = {std::max(b.length_m - tol, v.continued_length_m), v.CutEnds() > 0 ? kInf : b.length_m + tol};
   s.width_m = {b.width_m, v.width != Cut::kNone ? kInf : b.width_m};  // max_width_m allows for mirrors already
   const double top = b.TopZ() - ground_z_m, bottom = b.BottomZ() - ground_z_m;
   s.top_m = {top - tol, v.top != Cut::kNone ? kInf : top + v.top_gap_m + tol};
@@ -66,6 +67,10 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
     d.why_not = "points " + std::to_string(points) + " < " + std::to_string(o.min_points);
     return d;
   }
+  if (b.height_m < o.min_seen_height_m) {
+    d.why_not = Out("seen height", b.height_m, "<", o.min_seen_height_m);
+    return d;
+  }
   const SeenSize s = SizeFromView(b, ground_z_m, view, o);
   if (s.bottom_m.lo > o.max_bottom_above_ground_m) {
     d.why_not = Out("bottom above ground", s.bottom_m.lo, ">", o.max_bottom_above_ground_m);
@@ -73,6 +78,10 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
   }
   if (!s.top_m.Meets(o.min_height_m, o.max_height_m)) {
     d.why_not = Range("top above ground", s.top_m, o.min_height_m, o.max_height_m);
+    return d;
+  }
+  if (view.under == ClusterView::Under::kClosed) {
+    d.why_not = "closed under: the rays below it end in front of its face (a wall, not a vehicle on wheels)";
     return d;
   }
   const double seen_top = b.TopZ() - ground_z_m;
@@ -86,7 +95,7 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
                     : Range("width", s.width_m, o.min_width_m, o.max_width_m);
     return d;
   }
-  if (side_ok && b.length_m >= o.min_length_m) {
+  if (side_ok && b.length_m >= o.min_length_m && view.CutEnds() < 2) {
     d.evidence = BusEvidence::kSide;
     return d;
   }

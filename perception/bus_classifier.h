@@ -8,14 +8,14 @@
 // one up), the bottom's height above the ground is at most what is seen
 // when the bottom is cut. A cluster is compatible with a bus when every
 // interval meets the bus's range: length 10.5-14.5 m, width 0-2.75 m (or
-// the two swapped: an end face seen), top 2.0-5.0 m above the ground, bottom
+// the two swapped: an end face seen), top 2.0-4.6 m above the ground, bottom
 // at most 1.0 m above it.
 //
 // Compatible is not enough: a box truck whose end is hidden is compatible
 // too. A compatible cluster is a bus when what is seen rules out the other
 // vehicles of a street (cars 4.6 x 1.8 x 1.5 m, vans 5.3 x 2.0 x 2.3 m, box
 // trucks up to 7.5-8 m long and 3.6 m high):
-//   side      the seen length is a bus's (>= min_length_m, 10.5 m);
+//   side      the seen length is a bus's (>= min_length_m, 10.5 m), at most one end cut;
 //   cut side  exactly one end is cut, the seen length is at least
 //             cut_min_length_m (8.5 m, longer than a box truck) and the top
 //             may reach tall_min_height_m (3.8 m, higher than a box truck);
@@ -44,9 +44,10 @@ struct BusClassOptions {
   double min_width_m = 0.0;       // metres (a single face seen: any width)
   double max_width_m = 2.75;      // widest bus incl. mirrors, metres
   double min_height_m = 2.0;      // lowest bus top above the ground, metres
-  double max_height_m = 5.0;      // highest bus top above the ground, metres
+  double max_height_m = 4.6;      // highest bus top above the ground, metres (double-deckers: 4.4 m)
   double max_bottom_above_ground_m = 1.0;  // a bus stands on the road, metres
   int min_points = 30;            // fewer points cannot give a reliable size
+  double min_seen_height_m = 0.5; // a thinner band (one beam of something far) cannot give a reliable size, metres
   double size_tolerance_m = 0.3;  // a measured extent is its value within this, metres
   double cut_min_length_m = 8.5;  // "cut side": the seen length when one end is cut, metres (0: off)
   // "End-on": tall_min_height_m = 0 turns it off.

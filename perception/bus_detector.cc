@@ -50,6 +50,9 @@ double AlignedLength(const OrientedBox& a, const OrientedBox& b, const FaceMerge
 std::string FaceMergeOptions::Validate() const {
   if (!(max_yaw_deg >= 0.0 && max_yaw_deg < 45.0)) return "face merge: max_yaw_deg must be in [0, 45)";
   if (!(max_offset_m >= 0.0 && max_gap_m >= 0.0)) return "face merge: max_offset_m and max_gap_m must be >= 0";
+  if (!(face_band_m >= 0.0 && face_min_length_m >= 0.0 && face_min_fraction >= 0.0 && face_min_fraction <= 1.0)) {
+    return "face merge: face_band_m, face_min_length_m must be >= 0 and face_min_fraction in [0, 1]";
+  }
   return "";
 }
 
@@ -128,6 +131,34 @@ bool BusDetector::Screened(const Detection& d, const std::vector<int>& cluster, 
     if (static_cast<double>(p.z()) * std::abs(p.z()) >= t2 * (p.x() * p.x() + p.y() * p.y())) return true;
   }
   return false;
+}
+
+bool BusDetector::TrimToFace(std::vector<int>* cluster, const Detection& d) const {
+  const FaceMergeOptions& m = options_.merge;
+  if (m.face_band_m <= 0.0 || d.box.length_m < m.face_min_length_m || d.box.width_m < 2.0 * m.face_band_m ||
+      d.box.width_m > 3.0 * options_.bus.max_width_m) {
+    return false;
+  }
+  const Eigen::Vector2d c = d.box.center_m.head<2>(), u = d.box.LengthAxis(), v = d.box.WidthAxis();
+  if (std::abs(c.dot(u)) > 0.5 * d.box.length_m) return false;  // not a side view: an end face may be seen
+  // The face: the most populated 0.1 m band across the box.
+  constexpr double kBin = 0.1;
+  const int bins = static_cast<int>(std::ceil(d.box.width_m / kBin)) + 1;
+  std::vector<int> count(static_cast<size_t>(bins), 0);
+  const double v0 = (c - 0.5 * d.box.width_m * v).dot(v);
+  for (int i : *cluster) {
+    const int b = static_cast<int>((objects_[i].head<2>().cast<double>().dot(v) - v0) / kBin);
+    ++count[static_cast<size_t>(std::clamp(b, 0, bins - 1))];
+  }
+  const int mode = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+  const double face = v0 + (mode + 0.5) * kBin;
+  std::vector<int> kept;
+  for (int i : *cluster) {
+    if (std::abs(objects_[i].head<2>().cast<double>().dot(v) - face) <= m.face_band_m) kept.push_back(i);
+  }
+  if (kept.size() == cluster->size() || kept.size() < m.face_min_fraction * static_cast<double>(cluster->size())) return false;
+  *cluster = std::move(kept);
+  return true;
 }
 
 bool BusDetector::CouldBeBusAlone(const Detection& d) const {
@@ -227,11 +258,33 @@ void BusDetector::JoinFaces(const GroundModel& ground, const CropOptions& crop, 
     std::sort(d.parts.begin(), d.parts.end());
     std::vector<int> points;
     for (int k : d.parts) points.insert(points.end(), clusters_[k].begin(), clusters_[k].end());
-    std::sort(points.begin(), points.end());
-    Classify(&d, points);
     const std::string name = "part of face " + std::to_string(r->detections.size());
     for (int k : d.parts) r->detections[k].why_not_bus = name;
     r->detections.push_back(std::move(d));
+  }
+}
+
+void BusDetector::ContinuePastShadows(DetectionResult* r) const {
+  const double fmin = options_.visibility.face_min_width_m;
+  for (Detection& d : r->detections) {
+    if (!d.view.analysed || d.why_not_bus.rfind("part of face", 0) == 0) continue;
+    const SeenSize sd = SizeFromView(d.box, d.ground_z_m, d.view, options_.bus);
+    for (int side : {-1, 1}) {
+      if (!InShadow(side > 0 ? d.view.end_max : d.view.end_min)) continue;
+      OrientedBox a = d.box;
+      if (side < 0) a.yaw_rad += kPi;  // look past the -length end
+      for (size_t k = 0; k < clusters_.size(); ++k) {
+        const Detection& o = r->detections[k];
+        if (&o == &d || o.box.length_m < options_.visibility.min_piece_length_m ||
+            std::find(d.parts.begin(), d.parts.end(), static_cast<int>(k)) != d.parts.end()) {
+          continue;
+        }
+        const double l = AlignedLength(a, o.box, options_.merge, fmin);
+        if (l < 0.0) continue;
+        const SeenSize so = SizeFromView(o.box, o.ground_z_m, o.view, options_.bus);
+        if (sd.top_m.Meets(so.top_m.lo, so.top_m.hi)) d.view.continued_length_m = std::max(d.view.continued_length_m, l);
+      }
+    }
   }
 }
 
@@ -262,6 +315,7 @@ DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const
   std::vector<std::vector<int>> members(clusters_.size());
   std::vector<int> screened;
   for (size_t i = 0; i < clusters_.size(); ++i) {
+    if (TrimToFace(&clusters_[i], r.detections[i])) r.detections[i] = Measure(clusters_[i], ground);
     if (!Screened(r.detections[i], clusters_[i], raw)) continue;
     screened.push_back(static_cast<int>(i));
     if (CouldBeBusAlone(r.detections[i])) members[i] = {static_cast<int>(i)};
@@ -286,6 +340,7 @@ DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const
     sensor_scan_.cropped_frame = &scan;
     sensor_scan_.crop = &crop_;
     sensor_scan_.kind.assign(raw.size(), SensorScan::kOther);
+    for (int i : options_.voxel_m > 0.0f ? voxel_index_ : cropped_index_) sensor_scan_.kind[i] = SensorScan::kGround;
     for (int i : object_index_) sensor_scan_.kind[i] = SensorScan::kObject;
     const VisibilityOptions& vo = options_.visibility;
     std::vector<float> limit(static_cast<size_t>(std::lround(360.0 / vo.column_deg)), 0.0f);
@@ -303,9 +358,18 @@ DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const
       if (!members[i].empty()) Analyse(clusters_[i], crop_, &r.detections[i]);
     }
     JoinFaces(ground, crop_, &members, &r);
+    ContinuePastShadows(&r);
   }
-  for (size_t i = 0; i < clusters_.size(); ++i) {
-    if (r.detections[i].why_not_bus.rfind("part of face", 0) != 0) Classify(&r.detections[i], clusters_[i]);
+  for (size_t i = 0; i < r.detections.size(); ++i) {
+    Detection& d = r.detections[i];
+    if (d.why_not_bus.rfind("part of face", 0) == 0) continue;
+    if (i < clusters_.size()) {
+      Classify(&d, clusters_[i]);
+      continue;
+    }
+    std::vector<int> points;  // a joined face
+    for (int k : d.parts) points.insert(points.end(), clusters_[k].begin(), clusters_[k].end());
+    Classify(&d, points);
   }
   return r;
 }

@@ -25,10 +25,19 @@ namespace skygraph::perception {
 // pedestrian, a pole, a car): collinear, at the same offset, overlapping
 // heights, and the edges facing each other cut by an occluder (or by the
 // vehicle itself).
+//
+// The other way round, a face seen from the side with something standing
+// next to it in one cluster (a pedestrian at a bus stop, a pole): the face
+// is the most populated band across the box; points farther than
+// face_band_m from it are not the face and are left out of the cluster
+// (when the face holds at least face_min_fraction of the points).
 struct FaceMergeOptions {
   double max_yaw_deg = 6.0;     // directions of the pieces differ by at most this, degrees
   double max_offset_m = 0.4;    // their faces nearer the sensor are at most this apart across, metres
   double max_gap_m = 6.0;       // the gap between them along the face is at most this, metres
+  double face_band_m = 0.35;    // a side face seen with clutter: its points are within this of its band, metres (0: off)
+  double face_min_length_m = 4.0;   // ... for clusters at least this long, metres
+  double face_min_fraction = 0.6;   // ... holding at least this fraction of the points
   std::string Validate() const;
 };
 
@@ -95,9 +104,13 @@ class BusDetector {
   // Worth analysing: bus-sized enough (a whole bus, or a piece of one face).
   bool Screened(const Detection& d, const std::vector<int>& cluster, const Points& raw) const;
   bool CouldBeBusAlone(const Detection& d) const;
+  // A side face with clutter in front of it: *cluster keeps the face only (true when trimmed).
+  bool TrimToFace(std::vector<int>* cluster, const Detection& d) const;
   void Analyse(const std::vector<int>& cluster, const CropOptions& crop, Detection* d);
   void JoinFaces(const GroundModel& ground, const CropOptions& crop, std::vector<std::vector<int>>* members,
                  DetectionResult* r);
+  // A shadowed end with the face going on past the shadow: the length's lower bound.
+  void ContinuePastShadows(DetectionResult* r) const;
   void Classify(Detection* d, const std::vector<int>& cluster) const;
 
   DetectorOptions options_;

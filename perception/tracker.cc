@@ -16,19 +16,45 @@ Eigen::Matrix2d CentreCovariance(const BusMeasurement& m, double sigma_m) {
   return along * u * u.transpose() + sigma_m * sigma_m * (Eigen::Matrix2d::Identity() - u * u.transpose());
 }
 
-// The footprint of a box contains p (grown by margin)?
-bool FootprintContains(const Box3& b, const Eigen::Vector2d& p, double margin_m) {
-  const Eigen::Vector2d d = p - b.center_m.head<2>();
-  const Eigen::Vector2d u = b.axes.col(0).head<2>().normalized(), v = b.axes.col(1).head<2>().normalized();
-  return std::abs(d.dot(u)) <= b.half_extent_m.x() + margin_m && std::abs(d.dot(v)) <= b.half_extent_m.y() + margin_m;
-}
-
 }  // namespace
+
+RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m) {
+  RayEvidence e;
+  // Only rays within the box's azimuth interval can enter it.
+  const std::vector<Eigen::Vector3d> corners = box.Corners();
+  const double az_c = std::atan2(box.center_m.y(), box.center_m.x());
+  double lo = 0.0, hi = 0.0;
+  for (const Eigen::Vector3d& c : corners) {
+    double a = std::atan2(c.y(), c.x()) - az_c;
+    a = std::remainder(a, 2.0 * 3.14159265358979323846);
+    lo = std::min(lo, a);
+    hi = std::max(hi, a);
+  }
+  const bool around = box.Intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()) || hi - lo > 3.0;
+  const Eigen::Vector2d d_lo(std::cos(az_c + lo), std::sin(az_c + lo)), d_hi(std::cos(az_c + hi), std::sin(az_c + hi));
+  for (const Eigen::Vector3f& pf : points) {
+    if (!around) {
+      const double x = pf.x(), y = pf.y();
+      if (d_lo.x() * y - d_lo.y() * x < 0.0 || x * d_hi.y() - y * d_hi.x() < 0.0) continue;
+    }
+    const Eigen::Vector3d p = pf.cast<double>();
+    const double r = p.norm();
+    if (r < 1e-3) continue;
+    double t_enter = 0.0;
+    if (!box.Intersect(Eigen::Vector3d::Zero(), p / r, &t_enter)) continue;
+    if (r < t_enter - face_margin_m) ++e.blocked;
+    else if (r <= t_enter + face_margin_m) ++e.face;
+    else ++e.through;
+  }
+  return e;
+}
 
 std::string TrackerOptions::Validate() const {
   if (!(gate_m > 0.0)) return "tracker: gate_m must be > 0";
-  if (!(support_margin_m >= 0.0)) return "tracker: support_margin_m must be >= 0";
-  if (!(max_unseen_s >= 0.0 && max_hidden_s >= max_unseen_s)) return "tracker: need 0 <= max_unseen_s <= max_hidden_s";
+  if (!(max_unseen_s >= 0.0 && max_hidden_s >= 0.0)) return "tracker: max_unseen_s and max_hidden_s must be >= 0";
+  if (min_through < 1 || !(through_fraction > 0.0 && through_fraction <= 1.0)) {
+    return "tracker: need min_through >= 1 and through_fraction in (0, 1]";
+  }
   if (!(accel_sigma_mps2 > 0.0 && position_sigma_m > 0.0 && initial_speed_sigma_mps > 0.0 && max_speed_mps > 0.0)) {
     return "tracker: accel_sigma_mps2, position_sigma_m, initial_speed_sigma_mps and max_speed_mps must be > 0";
   }
@@ -53,7 +79,7 @@ void BusTracker::PredictTrack(Track* t, double t_s) const {
   t->time_s = t_s;
 }
 
-void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, const std::vector<Box3>& others) {
+void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, const Look& look) {
   for (Track& t : tracks_) PredictTrack(&t, t_s);
   // Gating and global nearest-neighbour assignment.
   std::vector<std::tuple<double, size_t, size_t>> pairs;
@@ -85,22 +111,22 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     t.last_bus_s = t.last_seen_s = t_s;
     ++t.hits;
   }
-  // Tracks not detected as a bus: supported by a cluster inside their footprint?
+  // Tracks not detected as a bus: what do the rays into them say?
+  std::vector<bool> gone(tracks_.size(), false);
   for (size_t i = 0; i < tracks_.size(); ++i) {
-    if (track_used[i]) continue;
-    for (const Box3& o : others) {
-      if (FootprintContains(tracks_[i].box, o.center_m.head<2>(), options_.support_margin_m)) {
-        tracks_[i].last_seen_s = t_s;
-        break;
-      }
-    }
+    if (track_used[i] || !look) continue;
+    const RayEvidence e = look(tracks_[i].box);
+    const int reached = e.face + e.through;
+    if (e.through >= options_.min_through && e.through >= options_.through_fraction * reached) gone[i] = true;
+    else if (e.face > 0) tracks_[i].last_seen_s = t_s;
   }
-  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
-                               [&](const Track& t) {
-                                 return t_s - t.last_seen_s > options_.max_unseen_s ||
-                                        t_s - t.last_bus_s > options_.max_hidden_s;
-                               }),
-                tracks_.end());
+  size_t kept = 0;
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    const Track& t = tracks_[i];
+    if (gone[i] || t_s - t.last_seen_s > options_.max_unseen_s || t_s - t.last_bus_s > options_.max_hidden_s) continue;
+    tracks_[kept++] = t;
+  }
+  tracks_.resize(kept);
   // New tracks.
   for (size_t j = 0; j < buses.size(); ++j) {
     if (bus_used[j]) continue;

@@ -17,32 +17,56 @@
 //            guess of the unseen part).
 // Association: a detection can update a track when its centre is within
 // gate_m of the track's predicted centre; pairs are assigned globally
-// nearest first. Unassigned detections start tracks. A track not detected
-// as a bus is kept while a non-bus cluster stands inside its predicted
-// footprint (the bus, partly hidden, no longer looks like one) for at most
-// max_hidden_s, and without any cluster there for at most max_unseen_s.
+// nearest first. Unassigned detections start tracks.
+//
+// A track not detected as a bus in a scan is looked at (the caller's
+// RayEvidence of the scan's returns along the rays into its predicted box):
+//   - returns well behind the box's near face (the sensor sees through
+//     where the bus should be, at least min_through of the rays that reach
+//     it and through_fraction of them): the bus is not there, the track is dropped;
+//   - returns at its face: the bus is there but no longer looks like one
+//     (partly hidden, cut short): kept, for at most max_hidden_s after its
+//     last detection;
+//   - no ray reaches it (hidden behind something nearer, the vehicle itself,
+//     or out of the beams): kept on its prediction for at most max_unseen_s.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "perception/point_cloud.h"
 #include "perception/rig.h"
 
 namespace skygraph::perception {
 
 struct TrackerOptions {
   double gate_m = 3.0;                   // a detection this close to a predicted centre can update the track, metres
-  double support_margin_m = 0.5;         // a cluster within the predicted footprint grown by this supports it, metres
-  double max_unseen_s = 0.5;             // a track with no detection and no support for this long is dropped, seconds
-  double max_hidden_s = 3.0;             // a track not detected as a bus for this long is dropped, seconds
+  double max_unseen_s = 1.0;             // a track that no ray reaches is kept on its prediction this long, seconds
+  double max_hidden_s = 3.0;             // a track not detected as a bus is dropped this long after its last detection, seconds
+  int min_through = 5;                   // rays seen through a predicted bus that drop it (at least) ...
+  double through_fraction = 0.5;         // ... and this fraction of the rays that reach it
   double accel_sigma_mps2 = 2.0;         // white-noise acceleration of the constant-velocity model, m/s^2
   double position_sigma_m = 0.3;         // a detected centre's noise across the bus, metres
   double initial_speed_sigma_mps = 8.0;  // a new track's velocity uncertainty, m/s
   double max_speed_mps = 30.0;           // a track faster than this is reset to the detection, m/s
   std::string Validate() const;
 };
+
+// What a scan's returns say about a predicted box: along the rays that
+// enter it, returns in front of it (something nearer hides it), at its near
+// face (the bus is there) or behind it (the sensor sees through it).
+struct RayEvidence {
+  int blocked = 0;
+  int face = 0;
+  int through = 0;
+};
+// The evidence of a scan (points in the sensor's frame, the sensor at the
+// origin) about a box in that frame; a return within face_margin_m of where
+// its ray enters the box is at its face.
+RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m);
 
 // One bus detection of a scan, in the tracker's frame.
 struct BusMeasurement {
@@ -64,9 +88,11 @@ struct Track {
 class BusTracker {
  public:
   explicit BusTracker(const TrackerOptions& options) : options_(options) {}
-  // One scan at time t_s (not before the previous one): its buses and the
-  // boxes of its other clusters, in the tracker's frame.
-  void Update(double t_s, const std::vector<BusMeasurement>& buses, const std::vector<Box3>& others);
+  // One scan at time t_s (not before the previous one): its buses, and a
+  // look at a predicted box (in the tracker's frame) for the tracks none of
+  // them updates.
+  using Look = std::function<RayEvidence(const Box3& predicted)>;
+  void Update(double t_s, const std::vector<BusMeasurement>& buses, const Look& look);
   // Every track's box predicted to t_s (>= the last update), with its id.
   std::vector<Box3> Predict(double t_s, std::vector<int>* ids = nullptr) const;
   const std::vector<Track>& tracks() const { return tracks_; }

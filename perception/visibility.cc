@@ -14,6 +14,26 @@ constexpr float kTanLimit = 2.0f;  // the beam table covers elevations up to ata
 
 inline float HorizontalRange(const Eigen::Vector3f& p) { return std::sqrt(p.x() * p.x() + p.y() * p.y()); }
 
+// Does the ray from the sensor in direction d pass through the vehicle's
+// own footprint before the range r (so that nothing beyond it can be seen)?
+bool ThroughEgo(const CropOptions& crop, const Eigen::Vector3d& d, double r) {
+  if (!crop.ego_box) return false;
+  double t0 = 0.0, t1 = r;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = crop.ego_box->min_m[k], hi = crop.ego_box->max_m[k];
+    if (std::abs(d[k]) < 1e-12) {
+      if (0.0 < lo || 0.0 > hi) return false;
+      continue;
+    }
+    double ta = lo / d[k], tb = hi / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 // Outcome of one beam at a silhouette edge.
 enum class EdgeBeam { kFree, kOccluded, kEgo, kContinues };
 
@@ -41,6 +61,9 @@ std::string VisibilityOptions::Validate() const {
   }
   if (!(min_cut_fraction > 0.0 && min_cut_fraction <= 1.0)) return "visibility: min_cut_fraction must be in (0, 1]";
   if (!(face_min_width_m > 0.0)) return "visibility: face_min_width_m must be > 0";
+  if (!(under_margin_m >= 0.0 && under_beams >= 1 && under_min_columns >= 1 && under_min_fraction >= 0.0)) {
+    return "visibility: need under_margin_m >= 0, under_beams >= 1, under_min_columns >= 1, under_min_fraction >= 0";
+  }
   if (!(ground_cut_m >= 0.0 && max_hidden_bottom_m >= 0.0 && min_piece_length_m >= 0.0)) return "visibility: ground_cut_m, max_hidden_bottom_m and min_piece_length_m must be >= 0";
   return "";
 }
@@ -48,7 +71,8 @@ std::string VisibilityOptions::Validate() const {
 std::string ClusterView::Describe() const {
   if (!analysed) return "not analysed";
   std::string s = std::string("top ") + CutName(top) + ", bottom " + CutName(bottom) + ", ends " + CutName(end_min) +
-                  " / " + CutName(end_max) + ", width " + CutName(width);
+                  " / " + CutName(end_max) + ", width " + CutName(width) +
+                  (under == Under::kOpen ? ", open under" : under == Under::kClosed ? ", closed under" : "");
   return s;
 }
 
@@ -77,6 +101,13 @@ RangeImage::RangeImage(const SensorModel& model, double column_deg) : model_(&mo
   }
   cell_.assign(static_cast<size_t>(columns_) * rows_, -1);
   cell_range_.assign(cell_.size(), std::numeric_limits<float>::infinity());
+  ground_far_.assign(cell_.size(), -1);
+  ground_near_.assign(cell_.size(), -1);
+}
+
+Eigen::Vector3d RangeImage::CellDirection(int column, int row) const {
+  const double az = (Wrap(column) + 0.5) * column_rad_, el = model_->beam_elevation_rad[static_cast<size_t>(row)];
+  return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
 void RangeImage::Build(SensorScan* scan_ptr, const std::vector<float>& range_limit_m) {
@@ -89,6 +120,8 @@ void RangeImage::Build(SensorScan* scan_ptr, const std::vector<float>& range_lim
     max_limit = std::max(max_limit, range_limit_m[c]);
     std::fill_n(cell_.begin() + static_cast<long>(Index(c, 0)), rows_, -1);
     std::fill_n(cell_range_.begin() + static_cast<long>(Index(c, 0)), rows_, std::numeric_limits<float>::infinity());
+    std::fill_n(ground_far_.begin() + static_cast<long>(Index(c, 0)), rows_, -1);
+    std::fill_n(ground_near_.begin() + static_cast<long>(Index(c, 0)), rows_, -1);
   }
   // Returns farther than this from the sensor cannot be in the blind radius or the ego box.
   float ego_reach2 = 0.0f;
@@ -99,13 +132,25 @@ void RangeImage::Build(SensorScan* scan_ptr, const std::vector<float>& range_lim
       ego_reach2 = std::max(ego_reach2, far.squaredNorm());
     }
   }
-  const float max_limit2 = max_limit * max_limit;
+  // Ground returns matter farther out: the road seen under a vehicle lies behind its face.
+  constexpr float kGroundReach_m = 5.0f;
+  const float max_limit2 = (max_limit + kGroundReach_m) * (max_limit + kGroundReach_m);
   const Points& raw = *scan.raw;
   point_cell_.assign(raw.size(), -1);
   for (size_t i = 0; i < raw.size(); ++i) {
     const Eigen::Vector3f& p = raw[i];
     const float r2 = p.x() * p.x() + p.y() * p.y();
     if (r2 > max_limit2) continue;
+    if (scan.kind[i] == SensorScan::kGround) {
+      const int c = Column(p);
+      const float limit = range_limit_m[c] + kGroundReach_m;
+      if (range_limit_m[c] <= 0.0f || r2 > limit * limit) continue;
+      const size_t k = Index(c, Row(p, static_cast<int>(i)));
+      const auto r2_of = [&](int j) { return raw[j].x() * raw[j].x() + raw[j].y() * raw[j].y(); };
+      if (ground_far_[k] < 0 || r2 > r2_of(ground_far_[k])) ground_far_[k] = static_cast<int>(i);
+      if (ground_near_[k] < 0 || r2 < r2_of(ground_near_[k])) ground_near_[k] = static_cast<int>(i);
+      continue;
+    }
     if (scan.kind[i] == SensorScan::kOther) {
       // Not an object: an occluder only when it is the vehicle's own return.
       if (p.squaredNorm() > ego_reach2 + 1.0f || !InEgoCrop((*scan.cropped_frame)[i], *scan.crop)) continue;
@@ -215,13 +260,9 @@ ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, cons
   }
 
   // Bottom: the lowest beam, the ground band, or nearer returns just below.
-  if (row_lo == 0) {
-    view.bottom = Cut::kLowestBeam;
-  } else if (box.BottomZ() - ground_z_m <= o.ground_cut_m) {
-    view.bottom = Cut::kGround;
-  } else {
-    const int width = rel_hi - rel_lo + 1;
-    std::vector<int> low_row(static_cast<size_t>(width), rows), low_point(static_cast<size_t>(width), -1);
+  const int width = rel_hi - rel_lo + 1;
+  std::vector<int> low_row(static_cast<size_t>(width), rows), low_point(static_cast<size_t>(width), -1);
+  if (row_lo > 0) {
     for (size_t k = 0; k < idx.size(); ++k) {
       const int c = point_rel[k] - rel_lo;
       if (point_row[k] < low_row[c]) {
@@ -229,16 +270,59 @@ ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, cons
         low_point[c] = idx[k];
       }
     }
+  }
+  if (row_lo == 0) {
+    view.bottom = Cut::kLowestBeam;
+  } else if (box.BottomZ() - ground_z_m <= o.ground_cut_m) {
+    view.bottom = Cut::kGround;
+  } else {
     int checked = 0, occluded = 0, ego = 0;
     for (int c = 0; c < width; ++c) {
       if (low_point[c] < 0 || low_row[c] == 0) continue;
       ++checked;
       const int j = image.Nearest(c0 + rel_lo + c, low_row[c] - 1);
+      if (j < 0 && ThroughEgo(crop, image.CellDirection(c0 + rel_lo + c, low_row[c] - 1), raw[low_point[c]].norm())) {
+        ++occluded;
+        ++ego;  // below it, the rays end on the vehicle itself
+        continue;
+      }
       if (j < 0 || HorizontalRange(raw[j]) >= HorizontalRange(raw[low_point[c]]) - o.occluder_margin_m) continue;
       ++occluded;
       ego += scan.kind[j] == SensorScan::kEgo;
     }
     if (checked > 0 && occluded >= o.min_cut_fraction * checked) view.bottom = 2 * ego > occluded ? Cut::kCrop : Cut::kOccluder;
+  }
+  // Under it: the road behind its face in the beams just below its lowest returns?
+  if (view.bottom == Cut::kNone || view.bottom == Cut::kGround) {
+    int open = 0, closed = 0;
+    for (int c = 0; c < width; ++c) {
+      if (low_point[c] < 0 || low_row[c] == 0) continue;
+      const int col = c0 + rel_lo + c;
+      const float range = HorizontalRange(raw[low_point[c]]);
+      // Just below it, the view ends on something nearer or on the vehicle itself: this column cannot tell.
+      const int j = image.Nearest(col, low_row[c] - 1);
+      if ((j >= 0 && HorizontalRange(raw[j]) < range - o.occluder_margin_m) ||
+          ThroughEgo(crop, image.CellDirection(col, low_row[c] - 1), raw[low_point[c]].norm())) {
+        continue;
+      }
+      // The road behind the face (seen under it), or the face's own foot on the road.
+      bool is_open = false, foot = false;
+      for (int r = low_row[c] - 1; r >= std::max(0, low_row[c] - o.under_beams); --r) {
+        for (int g : {image.FarGround(col, r), image.NearGround(col, r)}) {
+          if (g < 0) continue;
+          const double d = HorizontalRange(raw[g]) - range;
+          is_open = is_open || d > o.under_margin_m;
+          foot = foot || (std::abs(d) <= o.under_margin_m && raw[g].z() - ground_z_m <= o.ground_cut_m);
+        }
+      }
+      open += is_open;
+      closed += !is_open && foot;
+    }
+    const int judged = open + closed;
+    if (judged >= o.under_min_columns) {
+      view.under = open >= std::max(o.under_min_columns, static_cast<int>(o.under_min_fraction * judged)) ? ClusterView::Under::kOpen
+                                                                                                        : ClusterView::Under::kClosed;
+    }
   }
 
   // The two silhouette edges, and which extent of the box each one bounds.
@@ -306,7 +390,9 @@ ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, cons
       ++n;
       const int look = std::max(1, static_cast<int>(std::ceil(std::max(o.look_deg * kDeg, o.look_m / std::max(range, 0.5)) / col_rad)));
       EdgeBeam outcome = EdgeBeam::kFree;
-      for (int dc = 1; dc <= look; ++dc) {
+      // Past the edge the rays end on the vehicle itself (within its blind radius: no return)?
+      if (ThroughEgo(crop, image.CellDirection(c0 + ext + e.dir, r), raw[point].norm())) outcome = EdgeBeam::kEgo;
+      for (int dc = 1; dc <= look && outcome == EdgeBeam::kFree; ++dc) {
         const int j = image.Nearest(c0 + ext + e.dir * dc, r);
         if (j < 0) continue;
         const Eigen::Vector3f& q = raw[j];

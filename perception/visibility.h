@@ -53,6 +53,10 @@ struct VisibilityOptions {
   double min_cut_fraction = 0.5;       // an edge (or the bottom) is cut when at least this fraction of its beams is
   double face_min_width_m = 1.0;       // a cluster at least this wide shows an end face: its width is measured, metres
   double ground_cut_m = 0.45;          // a bottom this close above the ground is cut by the ground removal, metres
+  double under_margin_m = 0.3;         // "open under": the road is seen this far behind the face ("closed": this close to it), metres ...
+  int under_beams = 3;                 // ... in one of this many beams below the lowest return of a column ...
+  int under_min_columns = 3;           // ... in at least this many columns (and fewer checked: unknown) ...
+  double under_min_fraction = 0.05;    // ... and this fraction of them; else "closed under"
   double min_piece_length_m = 1.5;     // shorter clusters are not analysed (no bus, no piece of a bus face), metres
   double max_hidden_bottom_m = 3.0;    // clusters whose bottom is higher above the ground are not analysed, metres
                                        // (a bus's bottom hidden by a van or a car in front is lower)
@@ -67,8 +71,17 @@ struct ClusterView {
   Cut end_min = Cut::kNone;  // the end at -length/2 along the box's length axis
   Cut end_max = Cut::kNone;  // the end at +length/2
   Cut width = Cut::kNone;    // kUnseen: one face only; kOccluder/kCrop/...: the end face's outer edge is cut
+  // Below the cluster: the rays under its lowest returns reach the road
+  // behind its face (kOpen: a vehicle on wheels, the road seen under it),
+  // or the face goes on down into the road (kClosed: a wall), or neither
+  // is seen (kUnknown: the bottom is cut by the lowest beam or hidden).
+  enum class Under : uint8_t { kUnknown, kOpen, kClosed };
+  Under under = Under::kUnknown;
   double top_gap_m = 0.0;    // a measured top: the height between the top's beam and the next beam up at its range, metres
   double range_m = 0.0;      // horizontal range of the cluster's nearest return, metres
+  // A face whose end is in a shadow and that goes on past it (a cluster in
+  // line beyond the occluder): the object is at least this long, metres (0: none).
+  double continued_length_m = 0.0;
   int CutEnds() const { return (end_min != Cut::kNone) + (end_max != Cut::kNone); }
   // "top: top beam; ends: occluder / none; width: unseen" (for reasons and logs).
   std::string Describe() const;
@@ -80,8 +93,8 @@ struct SensorScan {
   const std::vector<uint16_t>* ring = nullptr; // per raw point, or null / empty: rows from the elevation
   const Points* cropped_frame = nullptr;       // the same returns in the frame the crop was applied in (deskewed)
   const CropOptions* crop = nullptr;           // the crop: returns in its blind radius or ego box are the vehicle's own
-  std::vector<uint8_t> kind;                   // per raw point: kOther (ground, far), kObject (non-ground), kEgo
-  static constexpr uint8_t kOther = 0, kObject = 1, kEgo = 2;
+  std::vector<uint8_t> kind;                   // per raw point: kOther (cropped), kObject (non-ground), kEgo, kGround
+  static constexpr uint8_t kOther = 0, kObject = 1, kEgo = 2, kGround = 3;
 };
 
 class RangeImage {
@@ -113,9 +126,14 @@ class RangeImage {
   int CellOf(int raw_index) const { return point_cell_[raw_index]; }
   int ColumnOfCell(int cell) const { return cell / rows_; }
   int RowOfCell(int cell) const { return cell % rows_; }
+  // The farthest / nearest ground return of a cell (indices into scan.raw), -1 when none.
+  int FarGround(int column, int row) const { return ground_far_[Index(column, row)]; }
+  int NearGround(int column, int row) const { return ground_near_[Index(column, row)]; }
   // Index (into scan.raw) of the nearest return of a cell, -1 when empty.
   int Nearest(int column, int row) const { return cell_[Index(column, row)]; }
   int Wrap(int column) const { return ((column % columns_) + columns_) % columns_; }
+  // Unit direction of the middle of a cell (its column's azimuth, its beam's elevation).
+  Eigen::Vector3d CellDirection(int column, int row) const;
 
  private:
   size_t Index(int column, int row) const { return static_cast<size_t>(Wrap(column)) * rows_ + row; }
@@ -130,6 +148,7 @@ class RangeImage {
   std::vector<int> cell_;
   std::vector<float> cell_range_;
   std::vector<int> point_cell_;  // per raw point
+  std::vector<int> ground_far_, ground_near_;
 };
 
 // The view of one cluster. raw_indices: its points in scan.raw; box: its

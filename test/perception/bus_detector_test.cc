@@ -73,12 +73,14 @@ TEST(BusDetector, InvalidOptionsAreNamed) {
 
 // A bus right beside the car (near face 2.6 m away, seen from 0.3 m to 2.8 m
 // above the road; the lowest 0.25 m go with the ground): the car's roof hides the road on the near side, the bus the
-// road behind it. The extension must still stand on the road (z = -1.95).
+// road behind it but for the strip seen under it. The extension must still stand on the road (z = -1.95).
 TEST(BusDetector, BusBesideTheCarStandsOnTheRoad) {
   Points p;
   for (float x = -40; x <= 40; x += 0.25f) {
     for (float y = -40; y <= 40; y += 0.25f) {
-      const bool hidden = std::abs(x) < 9.0f && y > -3.0f && y < 8.0f;  // roof + bus shadow
+      // Roof and bus shadow; under the bus (0.3 m off the road) the road is seen from y = 3.1 to 6.0.
+      const bool under = std::abs(x) < 6.0f && y > 3.1f && y < 6.0f;
+      const bool hidden = std::abs(x) < 9.0f && y > -3.0f && y < 8.0f && !under;
       if (!hidden) p.emplace_back(x, y, -1.95f);
     }
   }
