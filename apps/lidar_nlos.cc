@@ -426,7 +426,7 @@ Result<const perception::DetectionResult*> LidarNlosMarker::Detect(size_t scan_i
   perception::DetectionResult result;
   if (!times.empty() && !motion.IsZero()) {
     perception::Deskew(scan.points, times, motion, 0.0, &last_points_);
-    result = detector_.Detect(last_points_, scan.points, scan.ring);
+    result = detector_.Detect(last_points_, scan.points, scan.ring, times);
   } else {
     last_points_ = scan.points;
     result = detector_.Detect(scan.points, scan.points, scan.ring);
@@ -458,6 +458,7 @@ Result<bool> LidarNlosMarker::TrackScans(GpsTime t) {
       b.box = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
       b.box.center_m += world;
       b.extension_m = std::max(d.extended.length_m - d.box.length_m, d.extended.width_m - d.box.width_m);
+      b.time_offset_s = d.time_s;
       buses.push_back(b);
     }
     if (last_points_scan_ != i) {  // detected before (cached): read its points again
@@ -510,12 +511,11 @@ Result<bool> LidarNlosMarker::Mark(MeasurementSet* set, std::vector<LosMark>* ma
     if (!det.ok()) return det.status();
     auto att_scan = AttitudeAt(scans_[scan].time);
     const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att_scan.ok() ? att_scan.value() : att.value());
-    // The scan's own time to the epoch's: the rig moved by v * (t_epoch - t_scan).
-    const Eigen::Vector3d shift = WorldAntennaAt(scans_[scan].time) - WorldAntennaAt(set->time);
     for (const perception::Detection& d : det.value()->detections) {
       if (!d.bus) continue;
+      // Seen at the scan's time (plus its points' mean time): the rig moved by v * (t_epoch - t_seen) since.
       perception::Box3 b = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
-      b.center_m += shift;
+      b.center_m += WorldAntennaAt(scans_[scan].time + d.time_s) - WorldAntennaAt(set->time);
       last_.buses_enu.push_back(b);
     }
   }

@@ -288,7 +288,8 @@ void BusDetector::ContinuePastShadows(DetectionResult* r) const {
   }
 }
 
-DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const std::vector<uint16_t>& ring) {
+DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const std::vector<uint16_t>& ring,
+                                    const std::vector<float>& time_s) {
   DetectionResult r;
   r.input_points = scan.size();
   Crop(scan, crop_, &cropped_, &cropped_index_);
@@ -370,6 +371,21 @@ DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const
     std::vector<int> points;  // a joined face
     for (int k : d.parts) points.insert(points.end(), clusters_[k].begin(), clusters_[k].end());
     Classify(&d, points);
+  }
+  if (!time_s.empty()) {
+    for (size_t i = 0; i < r.detections.size(); ++i) {
+      Detection& d = r.detections[i];
+      if (!d.bus) continue;
+      double sum = 0.0;
+      size_t n = 0;
+      const auto add = [&](const std::vector<int>& cluster) {
+        for (int k : cluster) sum += time_s[object_index_[k]];
+        n += cluster.size();
+      };
+      if (i < clusters_.size()) add(clusters_[i]);
+      for (int k : d.parts) add(clusters_[k]);
+      d.time_s = n > 0 ? sum / static_cast<double>(n) : 0.0;
+    }
   }
   return r;
 }

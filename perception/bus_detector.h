@@ -68,6 +68,7 @@ struct Detection {
   std::string why_not_bus;  // "" for a bus
   OrientedBox extended;     // the bus at its real size (only when bus)
   std::vector<int> parts;   // a joined face: the detections (clusters) it is made of; empty for a cluster
+  double time_s = 0.0;      // a bus of a raw scan: the mean time of its points, seconds from the scan time
 };
 
 struct DetectionResult {
@@ -91,8 +92,10 @@ class BusDetector {
   DetectionResult Detect(const Points& scan);
   // points: the scan at one instant (deskewed); raw: the same returns as the
   // sensor measured them (same order), for the visibility tests; ring: per
-  // raw point, or empty (beams from the elevation).
-  DetectionResult Detect(const Points& points, const Points& raw, const std::vector<uint16_t>& ring);
+  // raw point, or empty (beams from the elevation); time_s: per raw point,
+  // seconds from the scan time, or empty (a bus's time_s stays 0).
+  DetectionResult Detect(const Points& points, const Points& raw, const std::vector<uint16_t>& ring,
+                         const std::vector<float>& time_s = {});
   const DetectorOptions& options() const { return options_; }
   const SensorModel& sensor() const { return *sensor_; }
   // The non-ground points of the last Detect() (cluster indices refer to them).

@@ -95,6 +95,7 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     if (track_used[i] || bus_used[j]) continue;
     track_used[i] = bus_used[j] = true;
     Track& t = tracks_[i];
+    PredictTrack(&t, t_s + buses[j].time_offset_s);
     const Eigen::Matrix2d R = CentreCovariance(buses[j], options_.position_sigma_m);
     const Eigen::Matrix2d S = t.cov.topLeftCorner<2, 2>() + R;
     const Eigen::Matrix<double, 4, 2> K = t.cov.leftCols<2>() * S.inverse();
@@ -136,7 +137,7 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     t.cov.setZero();
     t.cov.topLeftCorner<2, 2>() = CentreCovariance(buses[j], options_.position_sigma_m);
     t.cov.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity() * options_.initial_speed_sigma_mps * options_.initial_speed_sigma_mps;
-    t.time_s = t_s;
+    t.time_s = t_s + buses[j].time_offset_s;
     t.box = buses[j].box;
     t.last_bus_s = t.last_seen_s = t_s;
     t.hits = 1;

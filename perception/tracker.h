@@ -72,6 +72,7 @@ RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m
 struct BusMeasurement {
   Box3 box;                 // the extended box
   double extension_m = 0.0; // how much of its length is extended beyond what is seen, metres
+  double time_offset_s = 0.0;  // when it was seen, seconds from the scan's time (the mean time of its points)
 };
 
 struct Track {
