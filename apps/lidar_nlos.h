@@ -44,7 +44,7 @@ struct LidarNlosOptions {
   bool track = true;                     // track buses over every scan up to the epoch (perception/tracker.h); false: the nearest scan only
   perception::TrackerOptions tracker;
   double look_face_margin_m = 0.7;       // a return this close to a predicted bus's face is the bus (tracking), metres
-  double course_min_speed_mps = 1.0;     // without pose.csv the heading is the course of the velocity above this speed, m/s
+  double course_min_speed_mps = 2.0;     // without pose.csv the heading is the course of the velocity above this speed, m/s
   std::string Validate() const;  // "" when valid
 };
 

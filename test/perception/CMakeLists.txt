@@ -1,4 +1,4 @@
-# Perception tests (issue 3): one file per module of perception/ and of apps/lidar_nlos.
+# Perception tests (issues 3 and 8): one file per module of perception/ and of apps/lidar_nlos.
 skygraph_add_test(bus_detector_test SOURCES bus_detector_test.cc LIBS skygraph_perception)
 skygraph_add_test(clustering_test SOURCES clustering_test.cc LIBS skygraph_perception)
 skygraph_add_test(scan_io_test SOURCES scan_io_test.cc LIBS skygraph_perception)
@@ -9,4 +9,8 @@ skygraph_add_test(oriented_box_test SOURCES oriented_box_test.cc LIBS skygraph_p
 skygraph_add_test(bus_classifier_test SOURCES bus_classifier_test.cc LIBS skygraph_perception)
 skygraph_add_test(rig_test SOURCES rig_test.cc LIBS skygraph_perception)
 skygraph_add_test(skyplot_test SOURCES skyplot_test.cc LIBS skygraph_perception)
-skygraph_add_test(lidar_nlos_test SOURCES lidar_nlos_test.cc LIBS skygraph_apps skygraph_perception)
+skygraph_add_test(visibility_test SOURCES visibility_test.cc LIBS skygraph_perception)
+skygraph_add_test(sensor_model_test SOURCES sensor_model_test.cc LIBS skygraph_perception)
+skygraph_add_test(deskew_test SOURCES deskew_test.cc LIBS skygraph_perception)
+skygraph_add_test(tracker_test SOURCES tracker_test.cc LIBS skygraph_perception)
+skygraph_add_test(lidar_nlos_test SOURCES lidar_nlos_test.cc LIBS skygraph_apps skygraph_perception skygraph_sim)

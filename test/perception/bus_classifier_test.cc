@@ -1,6 +1,8 @@
 // The size ranges of eq. (2)-(3): what is a bus and what is not.
 #include "perception/bus_classifier.h"
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 namespace skygraph::perception {
@@ -37,6 +39,94 @@ TEST(BusClassifier, OtherVehiclesAreNot) {
   BusClassOptions bad;
   bad.min_height_m = 9.0;
   EXPECT_NE(bad.Validate(), "");
+}
+
+// A view where everything is measured but what the test cuts.
+ClusterView Seen() {
+  ClusterView v;
+  v.analysed = true;
+  v.width = Cut::kUnseen;  // a single face
+  v.under = ClusterView::Under::kOpen;
+  return v;
+}
+
+TEST(BusClassifier, SizesAreIntervals) {
+  const BusClassOptions o;
+  ClusterView v = Seen();
+  const OrientedBox side = Box(12.0, 0.2, 1.0);  // top seen at 1.3 m
+  SeenSize s = SizeFromView(side, 0.0, v, o);
+  EXPECT_NEAR(s.length_m.lo, 11.7, 1e-9);
+  EXPECT_NEAR(s.length_m.hi, 12.3, 1e-9);
+  EXPECT_EQ(s.width_m.hi, std::numeric_limits<double>::infinity());  // one face: its depth is unknown
+  EXPECT_NEAR(s.top_m.hi, 1.6, 1e-9);
+  v.top = Cut::kTopBeam;
+  v.end_max = Cut::kOccluder;
+  v.continued_length_m = 16.0;  // the face goes on past the occluder
+  s = SizeFromView(side, 0.0, v, o);
+  EXPECT_EQ(s.top_m.hi, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(s.length_m.hi, std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(s.length_m.lo, 16.0, 1e-9);
+  v.bottom = Cut::kOccluder;
+  s = SizeFromView(Box(12.0, 0.2, 1.0, 1.5), 0.0, v, o);
+  EXPECT_EQ(s.bottom_m.lo, 0.0);  // hidden by something in front: it may reach the road
+}
+
+// The paper's setup: the lower metre of a double-decker 2 m from a LiDAR 0.9 m up.
+TEST(BusClassifier, TopCutByTheBeamIsCompatibleWithADoubleDecker) {
+  const BusClassOptions o;
+  ClusterView v = Seen();
+  const OrientedBox low = Box(12.6, 0.05, 1.0);
+  EXPECT_FALSE(ClassifyBus(low, 5000, 0.0, v, o, -1, -1).bus());  // its top seen at 1.3 m: a low wall
+  v.top = Cut::kTopBeam;
+  const BusDecision d = ClassifyBus(low, 5000, 0.0, v, o, -1, -1);
+  EXPECT_TRUE(d.bus()) << d.why_not;
+  EXPECT_EQ(d.evidence, BusEvidence::kSide);
+}
+
+TEST(BusClassifier, CutSideNeedsMoreThanATruckAndOneCutEnd) {
+  const BusClassOptions o;
+  ClusterView v = Seen();
+  v.top = Cut::kTopBeam;
+  v.end_min = Cut::kOccluder;
+  const OrientedBox nine = Box(9.0, 0.1, 2.0);
+  BusDecision d = ClassifyBus(nine, 3000, 0.0, v, o, -1, -1);
+  EXPECT_EQ(d.evidence, BusEvidence::kCutSide) << d.why_not;
+  EXPECT_FALSE(ClassifyBus(Box(7.4, 0.1, 2.0), 3000, 0.0, v, o, -1, -1).bus());  // a box truck's length
+  v.end_max = Cut::kOccluder;  // a face between two occluders: a wall as likely
+  d = ClassifyBus(nine, 3000, 0.0, v, o, -1, -1);
+  EXPECT_FALSE(d.bus());
+  EXPECT_NE(d.why_not.find("both ends cut"), std::string::npos) << d.why_not;
+  v.end_max = Cut::kNone;
+  v.top = Cut::kNone;  // top seen at 3.3 m: a truck's
+  d = ClassifyBus(Box(9.0, 0.1, 3.0), 3000, 0.0, v, o, -1, -1);
+  EXPECT_FALSE(d.bus());
+  v.top = Cut::kNone;  // top seen at 4.3 m: only a double-decker is that tall
+  EXPECT_EQ(ClassifyBus(Box(9.0, 0.1, 4.0), 3000, 0.0, v, o, -1, -1).evidence, BusEvidence::kCutSide);
+}
+
+TEST(BusClassifier, ClosedUnderAndThinBandsAreNotBuses) {
+  const BusClassOptions o;
+  ClusterView v = Seen();
+  v.under = ClusterView::Under::kClosed;
+  BusDecision d = ClassifyBus(Box(12.2, 0.1, 3.5, 0.25), 6000, 0.0, v, o, -1, -1);
+  EXPECT_FALSE(d.bus());
+  EXPECT_NE(d.why_not.find("closed under"), std::string::npos);
+  v.under = ClusterView::Under::kUnknown;  // cannot tell: the other evidence decides
+  EXPECT_TRUE(ClassifyBus(Box(12.2, 0.1, 3.5, 0.25), 6000, 0.0, v, o, -1, -1).bus());
+  d = ClassifyBus(Box(12.2, 0.1, 0.3, 2.0), 6000, 0.0, v, o, -1, -1);  // one beam of something far
+  EXPECT_NE(d.why_not.find("seen height"), std::string::npos);
+}
+
+TEST(BusClassifier, EndFaceSeenStraightOn) {
+  const BusClassOptions o;
+  ClusterView v = Seen();
+  const OrientedBox rear = Box(2.5, 0.1, 3.9);  // the rear of a double-decker, 4.2 m up
+  BusDecision d = ClassifyBus(rear, 2000, 0.0, v, o, 2.4, 0.1);
+  EXPECT_EQ(d.evidence, BusEvidence::kEndOn) << d.why_not;
+  EXPECT_TRUE(d.end_face);
+  d = ClassifyBus(rear, 2000, 0.0, v, o, 0.4, 0.1);  // a narrow trunk under a wide top: a tree
+  EXPECT_FALSE(d.bus());
+  EXPECT_NE(d.why_not.find("lower band"), std::string::npos);
 }
 
 }  // namespace

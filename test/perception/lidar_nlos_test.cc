@@ -1,18 +1,28 @@
 // apps/lidar_nlos on a tiny synthetic log written into the test's temp dir:
 // two scans (PCD ascii), lidar/index.csv, rig.flags and optionally pose.csv.
 // Scan 0 holds the side of a bus 3 m to the left of the LiDAR (the lower
-// 2.4 m seen), scan 1 only the road.
+// 2.4 m seen), scan 1 only the road. And on a simulated drive whose
+// pose.csv is removed: the heading from the course of the velocity.
 #include "apps/lidar_nlos.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
 #include <gtest/gtest.h>
 
+#include "apps/log_reader.h"
+#include "apps/sim/scenario.h"
+#include "apps/sim/simulator.h"
+#include "core/geodesy.h"
+#include "core/rinex_nav.h"
+#include "core/rinex_obs.h"
+#include "core/solution_io.h"
 #include "perception/scan_io.h"
+#include "test/support/synthetic_sky.h"
 
 namespace skygraph {
 namespace {
@@ -178,6 +188,194 @@ TEST(LidarNlos, OpenErrorsNameTheFile) {
             std::string::npos);
   o.method = "magic";
   EXPECT_NE(o.Validate().find("unknown method"), std::string::npos);
+}
+
+TEST(LidarNlos, RigFlagsGiveTheFootprintTheSensorAndItsTurn) {
+  const std::string dir = MakeLog("rigkeys",
+                                  "--antenna_in_lidar_m=0,0,0.35\n--lidar_model=VLP-16\n"
+                                  "--ego_box_m=-2.4,-1.0,-2.0,2.4,1.0,-0.1   # the car\n--lidar_height_m=1.9\n"
+                                  "--lidar_rate_hz=20\n--lidar_rotation=cw\n--lidar_scan_start_azimuth_deg=90\n"
+                                  "--some_other_tool=1\n",
+                                  "");
+  auto rig = ReadRigFlags(dir + "/rig.flags");
+  ASSERT_TRUE(rig.ok()) << rig.message();
+  ASSERT_TRUE(rig->ego_box_m.has_value());
+  EXPECT_FLOAT_EQ(rig->ego_box_m->min_m.x(), -2.4f);
+  EXPECT_FLOAT_EQ(rig->ego_box_m->max_m.z(), -0.1f);
+  EXPECT_EQ(rig->lidar_model, "VLP-16");
+  EXPECT_DOUBLE_EQ(*rig->lidar_height_m, 1.9);
+  ASSERT_TRUE(rig->lidar_turn.has_value());
+  EXPECT_DOUBLE_EQ(rig->lidar_turn->rate_hz, 20.0);
+  EXPECT_FALSE(rig->lidar_turn->ccw);
+  EXPECT_NEAR(rig->lidar_turn->start_azimuth_rad, 90 * kDeg, 1e-12);
+  // The marker's detector takes both from the rig ...
+  LidarNlosOptions o;
+  o.static_heading_deg = 0.0;
+  auto marker = LidarNlosMarker::Open(Paths(dir), o);
+  ASSERT_TRUE(marker.ok()) << marker.message();
+  EXPECT_EQ(marker.value()->detector_options().lidar_model, "VLP-16");
+  ASSERT_TRUE(marker.value()->detector_options().crop.ego_box.has_value());
+  EXPECT_FLOAT_EQ(marker.value()->detector_options().crop.ego_box->max_m.x(), 2.4f);
+  EXPECT_TRUE(marker.value()->warnings().empty());
+  // ... unless the user gives them.
+  o.detector.lidar_model = "HDL-32E";
+  o.detector.crop.ego_box = perception::AxisBox{Eigen::Vector3f(-1, -1, -1), Eigen::Vector3f(1, 1, 1)};
+  marker = LidarNlosMarker::Open(Paths(dir), o);
+  ASSERT_TRUE(marker.ok());
+  EXPECT_EQ(marker.value()->detector_options().lidar_model, "HDL-32E");
+  EXPECT_FLOAT_EQ(marker.value()->detector_options().crop.ego_box->max_m.x(), 1.0f);
+  // A static rig writes no footprint: only the blind radius is cropped.
+  const std::string tripod = MakeLog("tripod", "--antenna_in_lidar_m=0,0,0.35\n--lidar_model=Pandar 40\n", "");
+  marker = LidarNlosMarker::Open(Paths(tripod), LidarNlosOptions());
+  ASSERT_TRUE(marker.ok());
+  EXPECT_FALSE(marker.value()->detector_options().crop.ego_box.has_value());
+  ASSERT_EQ(marker.value()->warnings().size(), 1u);  // an unknown model: the HDL-32E is assumed, and said so
+  EXPECT_NE(marker.value()->warnings()[0].find("Pandar 40"), std::string::npos);
+  // Bad values name the line.
+  for (const auto& [text, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"--ego_box_m=1,2,3\n", "rig.flags:1: --ego_box_m expects"},
+           {"# rig\n--ego_box_m=2,0,0,1,1,1\n", "rig.flags:2: --ego_box_m expects"},
+           {"--lidar_rate_hz=0\n", "rig.flags:1: --lidar_rate_hz expects"},
+           {"--lidar_rotation=left\n", "rig.flags:1: --lidar_rotation expects ccw or cw"},
+           {"--lidar_scan_start_azimuth_deg=x\n", "rig.flags:1: --lidar_scan_start_azimuth_deg expects"}}) {
+    std::ofstream(dir + "/rig.flags") << text;
+    const auto r = ReadRigFlags(dir + "/rig.flags");
+    EXPECT_NE(r.message().find(expected), std::string::npos) << text << " -> " << r.message();
+  }
+}
+
+// A bus that is gone in the next scan: with tracking, the road seen through
+// where it was drops it at once (no ghost bus).
+TEST(LidarNlos, TrackingDropsABusTheScanSeesThrough) {
+  const std::string dir = MakeLog("track", kRig, "");
+  LidarNlosOptions o;
+  o.track = true;
+  auto marker = LidarNlosMarker::Open(Paths(dir), o);
+  ASSERT_TRUE(marker.ok()) << marker.message();
+  MeasurementSet set = Epoch(100.0);
+  ASSERT_TRUE(marker.value()->Mark(&set, nullptr).value());
+  EXPECT_EQ(set.meas[0].los.state, LosState::kNlos);
+  ASSERT_EQ(marker.value()->last().track_ids.size(), 1u);
+  MeasurementSet next = Epoch(101.0);
+  ASSERT_TRUE(marker.value()->Mark(&next, nullptr).value());
+  EXPECT_EQ(next.meas[0].los.state, LosState::kLos) << next.meas[0].los.reason;
+  EXPECT_TRUE(marker.value()->last().buses_enu.empty());
+}
+
+// Receiver velocity from Dopplers: exact on noise-free Dopplers, a reflected
+// satellite's Doppler is dropped.
+TEST(LidarNlos, DopplerVelocity) {
+  const Eigen::Vector3d rx = skygraph::testing::HongKongEcef();
+  const Eigen::Matrix3d R = RotationEnuFromEcef(EcefToLlh(rx));
+  const Eigen::Vector3d v_enu(8.0, -3.0, 0.2), v_ecef = R.transpose() * v_enu;
+  const double drift_mps = 45.0;  // c * receiver clock drift
+  MeasurementSet set;
+  int prn = 1;
+  for (const auto& [az, el] : std::vector<std::pair<double, double>>{
+           {10, 70}, {80, 35}, {150, 50}, {220, 25}, {290, 40}, {340, 15}, {200, 60}, {30, 5}}) {
+    Measurement m;
+    m.sat = SatId(GnssSystem::kGps, prn++);
+    m.frequency_hz = 1575.42e6;
+    m.azel.azimuth_rad = az * kDeg;
+    m.azel.elevation_rad = el * kDeg;
+    const Eigen::Vector3d e_enu(std::cos(el * kDeg) * std::sin(az * kDeg), std::cos(el * kDeg) * std::cos(az * kDeg),
+                                std::sin(el * kDeg));
+    m.sat_pos_rx_frame_m = rx + 2.2e7 * (R.transpose() * e_enu);
+    m.sat_vel_rx_frame_mps = R.transpose() * Eigen::Vector3d(1500.0, -700.0, 300.0 * prn);
+    m.sat_state.clock_drift_sps = 1e-11 * prn;
+    m.range_m = 2.2e7;
+    const Eigen::Vector3d e = (m.sat_pos_rx_frame_m - rx).normalized();
+    const double range_rate = e.dot(m.sat_vel_rx_frame_mps - v_ecef) + drift_mps - 299792458.0 * m.sat_state.clock_drift_sps;
+    m.doppler_hz = -range_rate * m.frequency_hz / 299792458.0;
+    set.meas.push_back(m);
+  }
+  set.meas[2].doppler_hz += 12.0 / 0.19;  // 12 m/s off: a reflection
+  const auto v = DopplerVelocity(set, rx);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_NEAR((R * *v - v_enu).norm(), 0.0, 1e-4);
+  set.meas.resize(4);
+  EXPECT_FALSE(DopplerVelocity(set, rx).has_value());  // too few (the 5 deg one is not used either)
+}
+
+// Without pose.csv and without a static heading, the heading is the course
+// of the velocity the caller gives, held while the rig stands.
+TEST(LidarNlos, HeadingFromTheCourseOfTheVelocity) {
+  const std::string dir = MakeLog("course", "--antenna_in_lidar_m=0,0,0.35\n", "");
+  LidarNlosOptions o;
+  o.track = false;
+  auto marker = LidarNlosMarker::Open(Paths(dir), o);
+  ASSERT_TRUE(marker.ok()) << marker.message();
+  const Eigen::Vector3d rx = skygraph::testing::HongKongEcef();
+  const Eigen::Matrix3d R = RotationEnuFromEcef(EcefToLlh(rx));
+  RigMotion east;
+  east.position_ecef_m = rx;
+  east.velocity_ecef_mps = R.transpose() * Eigen::Vector3d(6.0, 0.0, 0.0);
+  MeasurementSet set = Epoch(100.0);
+  ASSERT_TRUE(marker.value()->Mark(&set, nullptr, east).value());
+  EXPECT_EQ(marker.value()->last().heading_source, "course");
+  EXPECT_NEAR(marker.value()->last().attitude.heading_rad, 90 * kDeg, 1e-9);
+  EXPECT_EQ(set.meas[0].los.state, LosState::kNlos);  // heading east: the bus on the left is north
+  RigMotion stopped = east;
+  stopped.velocity_ecef_mps = Eigen::Vector3d::Zero();
+  MeasurementSet later = Epoch(101.0);
+  ASSERT_TRUE(marker.value()->Mark(&later, nullptr, stopped).value());
+  EXPECT_EQ(marker.value()->last().heading_source, "held course");
+  EXPECT_NEAR(marker.value()->last().attitude.heading_rad, 90 * kDeg, 1e-9);
+}
+
+// A simulated drive (the overtaking scenario, 12 s: the car at 4 m/s along
+// a street heading 130 deg) with its pose.csv removed: the
+// heading from the course of the Doppler velocity agrees with the removed
+// pose.csv while the car moves.
+TEST(LidarNlos, DriveWithoutPoseCsvTakesTheCourse) {
+  auto scenario = sim::ReadScenarioFile(std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/overtaking.flags");
+  ASSERT_TRUE(scenario.ok()) << scenario.message();
+  sim::ScenarioOptions so = scenario.value();
+  so.duration_s = 12.0;
+  so.lidar_keep_every = 10;
+  const std::string dir = std::string(::testing::TempDir()) + "/lidar_nlos_drive_" + std::to_string(::getpid());
+  ASSERT_TRUE(sim::SimulateLog(so, dir).ok());
+  auto poses = ReadPoseCsv(dir + "/pose.csv");
+  ASSERT_TRUE(poses.ok());
+  ASSERT_EQ(std::remove((dir + "/pose.csv").c_str()), 0);
+  // rig.flags keeps its --static_heading_deg: the course must win over it while the car moves.
+  auto paths = LocateLog(dir);
+  ASSERT_TRUE(paths.ok());
+  EXPECT_TRUE(paths->pose.empty());
+  LidarNlosOptions o;
+  auto marker = LidarNlosMarker::Open(paths.value(), o);
+  ASSERT_TRUE(marker.ok()) << marker.message();
+  auto nav = ReadRinexNavFiles(paths->nav);
+  ASSERT_TRUE(nav.ok());
+  auto truth = Truth::ReadCsv(paths->truth);
+  ASSERT_TRUE(truth.ok());
+  auto obs = RinexObsReader::Open(paths->obs);
+  ASSERT_TRUE(obs.ok());
+  ObsEpoch epoch;
+  std::vector<double> diffs_rad;
+  while (obs.value()->Next(&epoch)) {
+    MeasurementSet set = BuildMeasurementSet(epoch, nav.value(), MeasurementOptions());
+    Eigen::Vector3d pos;
+    ASSERT_TRUE(truth.value().At(epoch.time, &pos));
+    UpdateGeometry(pos, nav.value(), MeasurementOptions(), &set);
+    const RigMotion motion = MotionFromSet(set, pos);
+    auto r = marker.value()->Mark(&set, nullptr, motion);
+    ASSERT_TRUE(r.ok()) << r.message();
+    const std::string& source = marker.value()->last().heading_source;
+    double pose_heading = -1.0;
+    for (const PoseRow& p : poses.value()) {
+      if (std::abs(p.time - epoch.time) < 0.01) pose_heading = p.attitude.heading_rad;
+    }
+    if (source != "course" || pose_heading < 0.0) continue;
+    const double diff = std::remainder(marker.value()->last().attitude.heading_rad - pose_heading, 2 * 3.14159265358979323846);
+    diffs_rad.push_back(std::abs(diff));
+    const double speed_mps = motion.velocity_ecef_mps ? motion.velocity_ecef_mps->norm() : 0.0;
+    // Doppler velocity is good to ~0.2 m/s under NLOS multipath: 3 deg at 4 m/s.
+    EXPECT_LT(std::abs(diff), 3.0 * kDeg) << epoch.time.ToString() << " at " << speed_mps << " m/s";
+  }
+  ASSERT_GE(diffs_rad.size(), 8u);  // every epoch after the first (the course needs a velocity)
+  std::sort(diffs_rad.begin(), diffs_rad.end());
+  EXPECT_LT(diffs_rad[diffs_rad.size() / 2], 1.0 * kDeg);  // median
 }
 
 TEST(LidarNlos, MissingScanFileIsAnErrorAtMark) {

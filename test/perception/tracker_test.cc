@@ -1,0 +1,112 @@
+// Bus tracks (perception/tracker.h): prediction of the constant-velocity
+// filter, gating and global nearest-neighbour assignment, tracks kept while
+// hidden and dropped when the sensor sees through them, and LookInto.
+#include "perception/tracker.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace skygraph::perception {
+namespace {
+
+// A 12.8 x 2.5 x 4.4 m bus box along x at (x, y).
+Box3 Bus(double x, double y) {
+  Box3 b;
+  b.center_m = Eigen::Vector3d(x, y, 0.3);
+  b.half_extent_m = Eigen::Vector3d(6.4, 1.25, 2.2);
+  return b;
+}
+
+BusMeasurement Seen(double x, double y) {
+  BusMeasurement m;
+  m.box = Bus(x, y);
+  return m;
+}
+
+RayEvidence Hidden(const Box3&) { return RayEvidence{10, 0, 0}; }
+
+TEST(Tracker, PredictsAConstantVelocity) {
+  TrackerOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  BusTracker tracker(o);
+  // A bus at 8 m/s along x, seen every 0.1 s.
+  for (int k = 0; k <= 20; ++k) tracker.Update(0.1 * k, {Seen(0.8 * k, 4.0)}, Hidden);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_NEAR(t.state[2], 8.0, 0.2);
+  EXPECT_NEAR(t.state[3], 0.0, 0.2);
+  std::vector<int> ids;
+  const std::vector<Box3> at = tracker.Predict(2.5, &ids);  // half a second later
+  ASSERT_EQ(at.size(), 1u);
+  EXPECT_NEAR(at[0].center_m.x(), 20.0, 0.2);
+  EXPECT_NEAR(at[0].center_m.y(), 4.0, 0.05);
+  EXPECT_EQ(ids, std::vector<int>{0});
+  EXPECT_EQ(tracker.tracks_started(), 1);
+}
+
+TEST(Tracker, GatesAndAssignsNearestFirst) {
+  BusTracker tracker{TrackerOptions()};
+  tracker.Update(0.0, {Seen(0.0, 4.0), Seen(0.0, -4.0)}, Hidden);
+  ASSERT_EQ(tracker.tracks().size(), 2u);
+  const int left = tracker.tracks()[0].state[1] > 0 ? tracker.tracks()[0].id : tracker.tracks()[1].id;
+  // Both move 1 m; given in the other order: each still goes to its own track.
+  tracker.Update(0.1, {Seen(1.0, -4.0), Seen(1.0, 4.2)}, Hidden);
+  ASSERT_EQ(tracker.tracks().size(), 2u);
+  for (const Track& t : tracker.tracks()) {
+    EXPECT_EQ(t.hits, 2);
+    if (t.id == left) EXPECT_GT(t.state[1], 4.0);
+    else EXPECT_LT(t.state[1], -3.9);
+  }
+  // A detection beyond the gate (3 m) starts a track of its own.
+  tracker.Update(0.2, {Seen(1.0, 4.2), Seen(1.0, -4.0), Seen(1.0, 9.0)}, Hidden);
+  EXPECT_EQ(tracker.tracks().size(), 3u);
+  EXPECT_EQ(tracker.tracks_started(), 3);
+}
+
+TEST(Tracker, KeptWhileHiddenDroppedWhenSeenThrough) {
+  TrackerOptions o;
+  o.max_unseen_s = 1.0;
+  o.max_hidden_s = 3.0;
+  BusTracker tracker(o);
+  tracker.Update(0.0, {Seen(0.0, 4.0)}, Hidden);
+  // No ray reaches it: kept on its prediction for max_unseen_s.
+  tracker.Update(0.5, {}, Hidden);
+  EXPECT_EQ(tracker.tracks().size(), 1u);
+  tracker.Update(1.1, {}, Hidden);
+  EXPECT_TRUE(tracker.tracks().empty());
+  // Its face is seen but it no longer looks like a bus: kept up to max_hidden_s after its detection.
+  tracker.Update(2.0, {Seen(0.0, 4.0)}, Hidden);
+  const auto face = [](const Box3&) { return RayEvidence{0, 50, 2}; };
+  for (double t = 2.5; t < 4.95; t += 0.5) {
+    tracker.Update(t, {}, face);
+    EXPECT_EQ(tracker.tracks().size(), 1u) << t;
+  }
+  tracker.Update(5.1, {}, face);
+  EXPECT_TRUE(tracker.tracks().empty());
+  // The sensor sees through where it should be: gone at once.
+  tracker.Update(6.0, {Seen(0.0, 4.0)}, Hidden);
+  tracker.Update(6.1, {}, [](const Box3&) { return RayEvidence{0, 3, 40}; });
+  EXPECT_TRUE(tracker.tracks().empty());
+  TrackerOptions bad;
+  bad.through_fraction = 0.0;
+  EXPECT_NE(bad.Validate(), "");
+}
+
+TEST(Tracker, LookIntoCountsRaysInFrontAtTheFaceAndThrough) {
+  const Box3 bus = Bus(0.0, 5.0);  // near face at y = 3.75
+  Points p;
+  p.emplace_back(0.0f, 2.0f, 0.0f);    // in front (a pedestrian)
+  p.emplace_back(1.0f, 3.8f, 0.0f);    // at the face
+  p.emplace_back(-1.0f, 3.7f, 0.5f);   // at the face
+  p.emplace_back(2.0f, 9.0f, 0.0f);    // behind: seen through
+  p.emplace_back(0.0f, -5.0f, 0.0f);   // another direction
+  p.emplace_back(30.0f, 3.0f, 0.0f);   // outside the box's azimuths
+  const RayEvidence e = LookInto(p, bus, 0.5);
+  EXPECT_EQ(e.blocked, 1);
+  EXPECT_EQ(e.face, 2);
+  EXPECT_EQ(e.through, 1);
+}
+
+}  // namespace
+}  // namespace skygraph::perception

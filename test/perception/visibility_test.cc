@@ -1,0 +1,209 @@
+// What the sensor cannot see (perception/visibility.h) on ray-cast synthetic
+// streets (test/support/synthetic_lidar.h, HDL-32E beams at 0.2 deg): the top
+// cut by the highest beam, a face split by a pole's shadow, an end hidden by
+// a van in front, a box truck and a wall seen whole, the road seen under a
+// bus but not under a wall, the rear hidden by the vehicle itself.
+#include "perception/visibility.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "perception/bus_detector.h"
+#include "test/support/synthetic_lidar.h"
+
+namespace skygraph::perception {
+namespace {
+
+using skygraph::testing::CastStreet;
+using skygraph::testing::SyntheticStreet;
+
+// The detection (cluster or joined face) whose measured box contains (x, y), preferring joined faces.
+const Detection* At(const DetectionResult& r, double x, double y) {
+  const Detection* best = nullptr;
+  for (const Detection& d : r.detections) {
+    const Eigen::Vector2d q = Eigen::Vector2d(x, y) - d.box.center_m.head<2>();
+    if (std::abs(q.dot(d.box.LengthAxis())) > 0.5 * d.box.length_m + 0.3 ||
+        std::abs(q.dot(d.box.WidthAxis())) > 0.5 * d.box.width_m + 0.3) {
+      continue;
+    }
+    if (d.why_not_bus.rfind("part of face", 0) == 0) continue;
+    if (best == nullptr || d.points > best->points) best = &d;
+  }
+  return best;
+}
+
+void Print(const DetectionResult& r) {
+  for (const Detection& d : r.detections) {
+    if (d.box.length_m < 1.0) continue;
+    std::printf("  %s c=(%.2f,%.2f,%.2f) lwh %.2f %.2f %.2f n=%d %s [%s]\n", d.bus ? "BUS" : "   ", d.box.center_m.x(),
+                d.box.center_m.y(), d.box.center_m.z(), d.box.length_m, d.box.width_m, d.box.height_m, d.points,
+                d.bus ? BusEvidenceName(d.evidence) : d.why_not_bus.c_str(), d.view.Describe().c_str());
+  }
+}
+
+DetectionResult Detect(const SyntheticStreet& street, DetectorOptions o = DetectorOptions()) {
+  std::vector<uint16_t> ring;
+  const Points p = CastStreet(street, DefaultSensorModel(), 0.2, &ring);
+  BusDetector detector(o);
+  const DetectionResult r = detector.Detect(p, p, ring);
+  Print(r);
+  return r;
+}
+
+TEST(Visibility, DefaultOptionsAreValid) {
+  EXPECT_EQ(VisibilityOptions().Validate(), "");
+  VisibilityOptions bad;
+  bad.min_cut_fraction = 0.0;
+  EXPECT_NE(bad.Validate().find("min_cut_fraction"), std::string::npos);
+}
+
+TEST(Visibility, RangeImageBinsAsTheBeams) {
+  const SensorModel& m = DefaultSensorModel();
+  const RangeImage image(m, 0.5);
+  EXPECT_EQ(image.columns(), 720);
+  EXPECT_EQ(image.rows(), 32);
+  EXPECT_EQ(image.Column(Eigen::Vector3f(1, 0, 0)), 0);
+  EXPECT_EQ(image.Column(Eigen::Vector3f(0, 1, 0)), 180);   // 90 deg
+  EXPECT_EQ(image.Column(Eigen::Vector3f(-1, -1, 0)), 450);  // 225 deg
+  EXPECT_EQ(image.Column(Eigen::Vector3f(1, -0.001f, 0)), 719);
+  const Eigen::Vector3d d = image.CellDirection(180, 31);
+  EXPECT_NEAR(std::atan2(d.z(), d.head<2>().norm()), m.highest_rad(), 1e-9);
+}
+
+// The paper's setup (section V-A): a LiDAR 0.9 m above the road, the bus's
+// near side 2 m away. The top beam reaches 1.28 m above the road there: the
+// face's top is cut, 1 m of it is seen, and it is a bus all the same.
+TEST(Visibility, FaceCutByTheTopBeamIsStillABus) {
+  SyntheticStreet s;
+  s.lidar_height_m = 0.9;
+  s.Add(-4.0, 8.8, 2.0, 4.5, 4.4, 0.3);
+  const DetectionResult r = Detect(s);
+  const Detection* bus = At(r, 2.4, 2.05);
+  ASSERT_NE(bus, nullptr);
+  EXPECT_EQ(bus->view.top, Cut::kTopBeam);
+  EXPECT_EQ(bus->view.end_min, Cut::kNone);
+  EXPECT_EQ(bus->view.end_max, Cut::kNone);
+  EXPECT_EQ(bus->view.width, Cut::kUnseen);
+  EXPECT_EQ(bus->view.under, ClusterView::Under::kOpen);
+  EXPECT_LT(bus->box.TopZ() + 0.9, 3.0);  // what is seen of it: 1.28 m up in front, 2.3 m up at the ends
+  ASSERT_TRUE(bus->bus) << bus->why_not_bus;
+  EXPECT_EQ(bus->evidence, BusEvidence::kSide);
+  EXPECT_NEAR(bus->extended.TopZ() + 0.9, 4.4, 0.15);   // the cut top grows to a double-decker
+  EXPECT_NEAR(bus->extended.BottomZ(), -0.9, 0.15);     // on the road
+  EXPECT_NEAR(bus->extended.length_m, bus->box.length_m, 1e-9);  // both ends seen: the length stays
+  EXPECT_NEAR(bus->extended.center_m.y() - 0.5 * bus->extended.width_m, 2.0, 0.1);  // the seen side stays
+  EXPECT_EQ(r.NumBuses(), 1);
+}
+
+// A pole between the sensor and the bus: its shadow splits the face in two
+// pieces, in line, their facing edges cut by the pole. One face.
+TEST(Visibility, FaceSplitByAPoleShadowIsOneFace) {
+  SyntheticStreet s;
+  s.Add(-5.0, 7.8, 3.0, 5.5, 4.4, 0.3);
+  s.Add(0.85, 1.15, 1.35, 1.65, 6.0);  // pole 0.3 m across, 1.5 m away
+  const DetectionResult r = Detect(s);
+  int pieces = 0;
+  const Detection* face = nullptr;
+  for (const Detection& d : r.detections) {
+    if (std::abs(d.box.center_m.y() - 3.0) < 0.3 && d.parts.empty() && d.box.length_m > 1.5) ++pieces;
+    if (!d.parts.empty()) face = &d;
+  }
+  EXPECT_EQ(pieces, 2);  // the clusters on either side of the shadow
+  ASSERT_NE(face, nullptr);
+  EXPECT_EQ(face->parts.size(), 2u);
+  EXPECT_NEAR(face->box.length_m, 12.8, 0.3);
+  EXPECT_TRUE(face->bus) << face->why_not_bus;
+  EXPECT_EQ(r.NumBuses(), 1);
+}
+
+// A truck in front (3 m high, above the top beam's path there) hides
+// the bus's far end in every beam: that end is cut by an occluder, the near
+// end is seen, and the extension grows towards the hidden end only.
+TEST(Visibility, EndHiddenByATruckInFront) {
+  SyntheticStreet s;
+  s.Add(-2.0, 10.8, 6.0, 8.5, 4.4, 0.3);
+  s.Add(4.5, 12.0, 1.5, 3.5, 3.0, 0.2);  // a truck in the next lane, 3 m high: every beam towards x > 7.7 ends on it
+  const DetectionResult r = Detect(s);
+  const Detection* bus = At(r, 2.0, 6.05);
+  ASSERT_NE(bus, nullptr);
+  const double x_min = bus->box.center_m.x() - 0.5 * bus->box.length_m;
+  const double x_max = bus->box.center_m.x() + 0.5 * bus->box.length_m;
+  EXPECT_NEAR(x_min, -2.0, 0.3);
+  EXPECT_NEAR(x_max, 7.7, 0.4);
+  // The box's length axis may point either way: the cut end is the one at +x.
+  const bool axis_along_x = bus->box.LengthAxis().x() > 0;
+  EXPECT_EQ(axis_along_x ? bus->view.end_max : bus->view.end_min, Cut::kOccluder);
+  EXPECT_EQ(axis_along_x ? bus->view.end_min : bus->view.end_max, Cut::kNone);
+  ASSERT_TRUE(bus->bus) << bus->why_not_bus;
+  EXPECT_EQ(bus->evidence, BusEvidence::kCutSide);
+  EXPECT_NEAR(bus->extended.length_m, 12.8, 1e-9);
+  EXPECT_NEAR(bus->extended.center_m.x() - 0.5 * bus->extended.length_m, x_min, 1e-6);  // the seen end stays
+}
+
+// A box truck (7.5 x 2.4 x 3.6 m) beside the sensor, both ends seen: it is
+// what it looks like, not a bus.
+TEST(Visibility, BoxTruckWithBothEndsSeenIsNotABus) {
+  SyntheticStreet s;
+  s.Add(-2.0, 5.5, 3.0, 5.4, 3.6, 0.3);
+  const DetectionResult r = Detect(s);
+  const Detection* truck = At(r, 1.0, 3.05);
+  ASSERT_NE(truck, nullptr);
+  EXPECT_EQ(truck->view.end_min, Cut::kNone);
+  EXPECT_EQ(truck->view.end_max, Cut::kNone);
+  EXPECT_NEAR(truck->box.length_m, 7.5, 0.3);
+  EXPECT_FALSE(truck->bus);
+  EXPECT_EQ(r.NumBuses(), 0);
+}
+
+// Building faces: a long one (its ends seen, far longer than a bus), and a
+// bus-long block whose face goes down into the road (closed under), seen
+// beside a bus on wheels (open under).
+TEST(Visibility, WallsAreNotBuses) {
+  SyntheticStreet s;
+  s.Add(-15.0, 15.0, 8.0, 20.0, 12.0);   // long block
+  s.Add(-6.0, 6.4, -17.0, -5.0, 12.0);   // a 12.4 m block 5 m to the right
+  s.Add(-4.0, 8.8, 3.0, 5.5, 4.4, 0.3);  // a bus on the left
+  const DetectionResult r = Detect(s);
+  const Detection* wall = At(r, 0.0, -5.05);
+  ASSERT_NE(wall, nullptr);
+  EXPECT_EQ(wall->view.under, ClusterView::Under::kClosed);
+  EXPECT_FALSE(wall->bus);
+  const Detection* bus = At(r, 2.0, 3.05);
+  ASSERT_NE(bus, nullptr);
+  EXPECT_EQ(bus->view.under, ClusterView::Under::kOpen);
+  EXPECT_TRUE(bus->bus) << bus->why_not_bus;
+  EXPECT_EQ(r.NumBuses(), 1);
+}
+
+// A LiDAR on a car's front bumper: the car's own body (its ego box) hides
+// the rear; a bus beside it is cut at that end by the crop.
+TEST(Visibility, RearHiddenByTheVehicleItself) {
+  SyntheticStreet s;
+  s.lidar_height_m = 0.8;
+  s.Add(-4.85, -0.05, -1.0, 1.0, 1.55);  // the car behind the sensor
+  s.Add(-3.0, 9.8, 3.0, 5.5, 4.4, 0.3);  // bus, 3 m of it beside the car
+  DetectorOptions o;
+  o.crop.ego_box = AxisBox{Eigen::Vector3f(-4.85f, -1.0f, -0.8f), Eigen::Vector3f(-0.05f, 1.0f, 0.75f)};
+  const DetectionResult r = Detect(s, o);
+  const Detection* bus = At(r, 3.0, 3.05);
+  ASSERT_NE(bus, nullptr);
+  const bool axis_along_x = bus->box.LengthAxis().x() > 0;
+  EXPECT_EQ(axis_along_x ? bus->view.end_min : bus->view.end_max, Cut::kCrop);
+  EXPECT_EQ(axis_along_x ? bus->view.end_max : bus->view.end_min, Cut::kNone);
+  EXPECT_NEAR(bus->box.center_m.x() - 0.5 * bus->box.length_m, -0.1, 0.3);  // seen from the bumper on
+  ASSERT_TRUE(bus->bus) << bus->why_not_bus;
+  EXPECT_EQ(bus->evidence, BusEvidence::kCutSide);
+  EXPECT_NEAR(bus->extended.center_m.x() + 0.5 * bus->extended.length_m, 9.8, 0.3);  // the seen front stays
+  // Without the car's footprint the view cannot know what hides the rear: the end counts as seen.
+  const DetectionResult blind = Detect(s);
+  const Detection* b = At(blind, 3.0, 3.05);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(b->view.end_min, Cut::kNone);
+  EXPECT_EQ(b->view.end_max, Cut::kNone);
+  EXPECT_FALSE(b->bus);
+}
+
+}  // namespace
+}  // namespace skygraph::perception
