@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 
 #include "core/line_reader.h"
@@ -77,6 +78,14 @@ Result<std::vector<SatId>> ParseSatList(const std::string& text) {
   return out;
 }
 
+std::string LosMarkCsvRow(const LosMark& m) {
+  char head[64];
+  std::snprintf(head, sizeof(head), "%d,%.3f,", m.time.week(), m.time.tow_s());
+  std::string reason = m.reason;
+  std::replace(reason.begin(), reason.end(), ',', ';');
+  return head + m.sat.ToString() + "," + LosStateName(m.state) + "," + reason + "\n";
+}
+
 Result<LosMarks> LosMarks::ReadCsv(const std::string& path) {
   auto reader = LineReader::Open(path);
   if (!reader.ok()) return reader.status();
@@ -94,7 +103,10 @@ Result<LosMarks> LosMarks::ReadCsv(const std::string& path) {
     const auto sat = SatId::Parse(f[2]);
     if (!sat) return Result<LosMarks>::Error(in.Where("bad satellite '" + f[2] + "'"));
     LosMark m;
-    m.time = GpsTime(static_cast<int>(week), tow);
+    if (!GpsTimeFromWeekTow(week, tow, &m.time)) {
+      return Result<LosMarks>::Error(in.Where("expected a whole GPS week 0-" + std::to_string(kMaxGpsWeek) +
+                                              " and seconds of week 0-604800"));
+    }
     m.sat = *sat;
     if (f.size() >= 4 && !f[3].empty() && !ParseLosState(f[3], &m.state)) {
       return Result<LosMarks>::Error(in.Where("bad state '" + f[3] + "' (unknown, los, nlos, near_boundary)"));

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "apps/lidar_nlos.h"
+#include "apps/solve_pipeline.h"
 #include "core/status.h"
 
 namespace skygraph {
@@ -37,9 +38,11 @@ struct MonteCarloOptions {
   std::string out_dir;                   // created
   std::vector<std::string> modes{"wls_esf", "wls_esf_ne"};  // solve modes; one must use the NLOS marks (*_ne)
   std::string nlos_method = "geometric";  // perception's NLOS decision: paper | geometric
-  double elevation_mask_deg = 20.0;      // of the *_esf modes, degrees
-  double cn0_mask_dbhz = 20.0;           // of the *_esf modes, dB-Hz
-  LidarNlosOptions lidar;                // detection and NLOS decision (method is set from nlos_method)
+  // Every scene's solve run starts from this configuration (measurement,
+  // snapshot and graph options, the LiDAR marks' detection and decision
+  // options: skygraph_experiment's flags); inputs, outputs, modes, the NLOS
+  // method and the systems (the scenario's) are set per scene.
+  SolveConfig solve;
   bool reuse_logs = true;                // solve a scene's kept log again when it was drawn from the same flags
   bool keep_scans = false;               // keep each scene's lidar/*.pcd (~130 MB a scene) after scoring
   int min_visible_points = 200;          // detection is scored for buses with at least this many points in a scan

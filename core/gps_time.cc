@@ -54,6 +54,22 @@ int DayOfYear(const CalendarTime& cal) {
                           DaysFromCivil(cal.year, 1, 1)) + 1;
 }
 
+bool IsValidCalendar(const CalendarTime& c) {
+  if (c.year < 1980 || c.year > 2200 || c.month < 1 || c.month > 12 || c.day < 1) return false;
+  static constexpr int kDaysInMonth[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (c.year % 4 == 0 && c.year % 100 != 0) || c.year % 400 == 0;
+  const int days = (c.month == 2 && !leap) ? 28 : kDaysInMonth[c.month - 1];
+  return c.day <= days && c.hour >= 0 && c.hour <= 23 && c.minute >= 0 && c.minute <= 59 && c.second >= 0.0 &&
+         c.second < 61.0;
+}
+
+bool GpsTimeFromWeekTow(double week, double tow_s, GpsTime* t) {
+  if (!(week >= 0.0 && week <= kMaxGpsWeek && week == std::floor(week))) return false;
+  if (!(tow_s >= 0.0 && tow_s <= kSecondsPerWeek)) return false;
+  *t = GpsTime(static_cast<int>(week), tow_s);
+  return true;
+}
+
 GpsTime::GpsTime(int week, double tow_s) : week_(week), tow_s_(tow_s) {
   if (tow_s_ >= kSecondsPerWeek || tow_s_ < 0.0) {
     const double weeks = std::floor(tow_s_ / kSecondsPerWeek);
@@ -93,6 +109,27 @@ int LeapSecondsAtUtc(const CalendarTime& utc) {
     if (d >= DaysFromCivil(e.year, e.month, e.day)) return e.gpst_minus_utc_s;
   }
   return 0;
+}
+
+int LeapSecondsAtUnixUtc(int64_t unix_s) {
+  const int64_t days = unix_s >= 0 ? unix_s / 86400 : (unix_s - 86399) / 86400;
+  CalendarTime utc;
+  CivilFromDays(days, &utc.year, &utc.month, &utc.day);
+  return LeapSecondsAtUtc(utc);
+}
+
+GpsTime GpsTime::FromUnixUtc(int64_t unix_s, int64_t nsec, int gpst_minus_utc_s) {
+  // Whole seconds are split into weeks in integers, so that the fraction keeps
+  // its nanoseconds in tow.
+  int64_t gps_s = unix_s - kUnixSecondsAtGpsEpoch + gpst_minus_utc_s + nsec / 1000000000;
+  int64_t ns = nsec % 1000000000;
+  if (ns < 0) {
+    ns += 1000000000;
+    --gps_s;
+  }
+  const int64_t week = gps_s >= 0 ? gps_s / 604800 : (gps_s - 604799) / 604800;
+  const int64_t sow = gps_s - week * 604800;
+  return GpsTime(static_cast<int>(week), static_cast<double>(sow) + static_cast<double>(ns) * 1e-9);
 }
 
 GpsTime GpsTime::FromUtc(const CalendarTime& utc) {

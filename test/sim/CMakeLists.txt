@@ -10,5 +10,5 @@ skygraph_add_test(sim_perception_test SOURCES sim_perception_test.cc LIBS skygra
 # The Monte-Carlo experiment over the random family.
 skygraph_add_test(montecarlo_test SOURCES montecarlo_test.cc LIBS skygraph_montecarlo)
 # The experiment program end to end.
-skygraph_add_test(experiment_test SOURCES experiment_test.cc LIBS)
+skygraph_add_test(experiment_test SOURCES experiment_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(experiment_test skygraph_experiment)

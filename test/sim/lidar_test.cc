@@ -3,8 +3,9 @@
 // that of its column's azimuth in the turn; a static wall seen from a moving
 // car is smeared by v * dt in the raw scan and straight again after ideal
 // deskewing with the known motion; silhouettes and visible counts of
-// vehicles follow occlusion; a scene where nothing moves gives the same scan
-// with and without distortion.
+// vehicles follow occlusion; the returns of the rig's own car are exactly
+// those inside rig.flags' ego box; a scene where nothing moves gives the
+// same scan with and without distortion.
 #include "apps/sim/lidar.h"
 
 #include <cmath>
@@ -46,59 +47,6 @@ ScenarioOptions Street() {
   return o;
 }
 
-// Entry distance of a 3-D ray into an upright box (slabs), or infinity.
-double RayBox3(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-  const Eigen::Vector2d r = o.head<2>() - b.center_en;
-  const double po[3] = {c * r.x() + s * r.y(), -s * r.x() + c * r.y(), o.z()};
-  const double pd[3] = {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
-  const double lo[3] = {-b.half_length_m, -b.half_width_m, b.z_min_m};
-  const double hi[3] = {b.half_length_m, b.half_width_m, b.z_max_m};
-  double t0 = -kInf, t1 = kInf;
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(pd[k]) < 1e-12) {
-      if (po[k] < lo[k] || po[k] > hi[k]) return kInf;
-      continue;
-    }
-    double ta = (lo[k] - po[k]) / pd[k], tb = (hi[k] - po[k]) / pd[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t0 <= t1 && t0 > 0.0 ? t0 : kInf;
-}
-
-// Entry distance into a vertical cylinder through its side, or infinity.
-double RayCylinder3(const Cylinder& cyl, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const Eigen::Vector2d p = o.head<2>() - cyl.center_en;
-  const double a = d.head<2>().squaredNorm(), b = 2.0 * p.dot(d.head<2>()), c = p.squaredNorm() - cyl.radius_m * cyl.radius_m;
-  const double disc = b * b - 4.0 * a * c;
-  if (a < 1e-12 || disc < 0.0) return kInf;
-  const double t = (-b - std::sqrt(disc)) / (2.0 * a);
-  const double z = o.z() + t * d.z();
-  return t > 0.0 && z >= 0.0 && z <= cyl.z_max_m ? t : kInf;
-}
-
-struct RefHit {
-  double range_m = kInf;
-  ObjectKind kind = ObjectKind::kGround;
-  int id = -1;
-};
-
-RefHit BruteForce(const SceneSnapshot& snap, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m) {
-  RefHit best;
-  if (d.z() < 0.0 && -o.z() / d.z() <= max_range_m) best.range_m = -o.z() / d.z();
-  for (const Box& b : snap.boxes) {
-    const double t = RayBox3(b, o, d);
-    if (t <= max_range_m && t < best.range_m) best = RefHit{t, b.kind, b.id};
-  }
-  for (const Cylinder& c : snap.cylinders) {
-    const double t = RayCylinder3(c, o, d);
-    if (t <= max_range_m && t < best.range_m) best = RefHit{t, c.kind, c.id};
-  }
-  return best;
-}
-
 TEST(Lidar, ColumnCastEqualsBruteForceRayCast) {
   for (const bool moving_traffic : {false, true}) {
     ScenarioOptions o = Street();
@@ -118,8 +66,10 @@ TEST(Lidar, ColumnCastEqualsBruteForceRayCast) {
       for (int b = 0; b < kHdl32Beams; ++b) {
         const double el = Hdl32BeamElevation_rad(b);
         const Eigen::Vector3d d_lidar(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-        const RefHit ref = BruteForce(snap, rig.lidar_enu_m, rig.R_enu_lidar * d_lidar, lo.max_range_m);
-        if (!(ref.range_m <= lo.max_range_m) || ref.range_m <= lo.min_range_m) continue;
+        // The reference: every box and cylinder tested in 3-D (SceneSnapshot::Cast3d).
+        const auto hit = snap.Cast3d(rig.lidar_enu_m, rig.R_enu_lidar * d_lidar, lo.max_range_m, lo.min_range_m);
+        if (!hit) continue;
+        const SceneSnapshot::Hit& ref = *hit;
         ASSERT_LT(k, r.range_m.size());
         const bool same = std::abs(r.range_m[k] - ref.range_m) < 1e-3 && r.kind[k] == ref.kind && r.id[k] == ref.id &&
                           r.ring[k] == b && (r.dir_lidar[k].cast<double>() - d_lidar).norm() < 1e-6;
@@ -243,6 +193,37 @@ TEST(Lidar, SilhouetteAndVisiblePointsFollowOcclusion) {
   const double hidden = 1.0 - static_cast<double>(r.vehicle_points[0]) / r.vehicle_silhouette[0];
   EXPECT_GT(hidden, 0.03);
   EXPECT_LT(hidden, 0.5);
+}
+
+TEST(Lidar, TheRigsOwnCarIsExactlyWhatTheEgoBoxHolds) {
+  for (const double mount_x : {0.0, 2.45}) {  // on the roof, on the front bumper
+    ScenarioOptions o = Street();
+    o.lidar_mount_x_m = mount_x;
+    o.lidar_height_m = mount_x > 0.0 ? 0.9 : 1.95;
+    o.rig_speed_mps = 6.0;
+    const Scene scene(o);
+    const auto box = scene.EgoBoxInLidar(0.1);
+    ASSERT_TRUE(box.has_value());
+    LidarScanner scanner(scene, LidarOptionsOf(o));
+    const LidarReturns& r = scanner.Scan(1.0);
+    int ego = 0, others_inside = 0;
+    for (size_t i = 0; i < r.range_m.size(); ++i) {
+      const Eigen::Vector3d p = (r.range_m[i] * r.dir_lidar[i]).cast<double>();
+      const bool inside = (p.array() >= box->first.array()).all() && (p.array() <= box->second.array()).all();
+      if (r.kind[i] == ObjectKind::kEgoCar) {
+        ++ego;
+        EXPECT_TRUE(inside) << p.transpose();
+      } else {
+        others_inside += inside;
+      }
+    }
+    // On the roof the LiDAR sees the back of the roof beyond its 1 m blind
+    // radius; on the bumper the car's front is within it and its sides face away.
+    if (mount_x == 0.0) {
+      EXPECT_GT(ego, 100);
+    }
+    EXPECT_EQ(others_inside, 0) << "mount " << mount_x;
+  }
 }
 
 TEST(Lidar, NothingMovesSameScanWithAndWithoutDistortion) {
