@@ -57,20 +57,22 @@ Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
     const LidarScanEntry& entry = marker_->scans()[scan];
     const std::string row = marker_->index_path() + ":" + std::to_string(entry.line) + ": ";
     if (unreadable_.count(scan)) return Status::Ok();
-    const int detected_before = marker_->scans_detected();
-    auto det = marker_->Detections(static_cast<size_t>(scan));
-    if (!det.ok()) {
-      unreadable_.insert(scan);
-      ++faults->lidar_scans_unreadable;
-      faults->Message(row + det.message() + ": the epochs of this scan are not marked");
-      return Status::Ok();
+    // Read, not detected: Mark detects it with the epoch's motion (deskew, tracking).
+    if (!marker_->IsDetected(static_cast<size_t>(scan))) {
+      auto read = marker_->ReadScanAt(static_cast<size_t>(scan));
+      if (!read.ok()) {
+        unreadable_.insert(scan);
+        ++faults->lidar_scans_unreadable;
+        faults->Message(row + read.message() + ": the epochs of this scan are not marked");
+        return Status::Ok();
+      }
     }
-    if (marker_->scans_detected() > detected_before && marker_->last_points_dropped() > 0) {
-      faults->lidar_points_dropped += static_cast<int>(marker_->last_points_dropped());
-      faults->Message(row + entry.path + ": " + std::to_string(marker_->last_points_dropped()) +
+    const size_t dropped = marker_->points_dropped(static_cast<size_t>(scan));
+    if (served_.insert(scan).second && dropped > 0) {
+      faults->lidar_points_dropped += static_cast<int>(dropped);
+      faults->Message(row + entry.path + ": " + std::to_string(dropped) +
                       " points with a NaN or infinite coordinate dropped");
     }
-    served_.insert(scan);
     auto att = marker_->AttitudeAt(entry.time);
     if (!att.ok()) {
       ++faults->lidar_epochs_without_attitude;
@@ -79,7 +81,7 @@ Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
     }
   }
   marks_.clear();
-  auto served = marker_->Mark(set, &marks_);
+  auto served = marker_->Mark(set, &marks_, MotionFromSet(*set, position_));  // position and Doppler velocity
   if (!served.ok()) return served.status();
   if (served.value()) ++epochs_served_;
   if (served.value() && sky_) {

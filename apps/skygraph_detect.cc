@@ -188,20 +188,7 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
     return flags::kExitBadData;
   }
   LidarNlosMarker& marker = *marker_r.value();
-  // Every scan's boxes (each detected once; the marker reuses the cache).
-  int buses = 0;
-  ProgressBar scan_bar("detect", "scans", c.progress);
-  for (size_t i = 0; i < marker.scans().size(); ++i) {
-    auto det = marker.Detections(i);
-    if (!det.ok()) {
-      std::cerr << "skygraph_detect: " << det.message() << "\n";
-      return flags::kExitBadData;
-    }
-    WriteBoxRows(boxes, Basename(marker.scans()[i].path), *det.value());
-    buses += det.value()->NumBuses();
-    scan_bar.Update(static_cast<int64_t>(i + 1), static_cast<int64_t>(marker.scans().size()));
-  }
-  scan_bar.Finish();
+  for (const std::string& w : marker.warnings()) std::cerr << "warning: " << w << "\n";
   // Receiver positions: truth.csv, else the snapshot solver (wls_esf).
   std::unique_ptr<Truth> truth;
   if (!paths->truth.empty()) {
@@ -250,10 +237,10 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
         ++no_position;
         continue;
       }
-      last = sol.pos_ecef_m;
+      last = pos = sol.pos_ecef_m;
     }
     std::vector<LosMark> marks;
-    auto r = marker.Mark(&set, &marks);
+    auto r = marker.Mark(&set, &marks, MotionFromSet(set, pos));
     if (!r.ok()) {
       std::cerr << "skygraph_detect: " << r.message() << "\n";
       std::fclose(nlos);
@@ -283,6 +270,20 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
     std::cerr << "skygraph_detect: nlos.csv: write error\n";
     return flags::kExitBadData;
   }
+  // Every scan's boxes, after the epochs: a scan an epoch used is deskewed with its motion (cached).
+  int buses = 0;
+  ProgressBar scan_bar("detect", "scans", c.progress);
+  for (size_t i = 0; i < marker.scans().size(); ++i) {
+    auto det = marker.Detections(i);
+    if (!det.ok()) {
+      std::cerr << "skygraph_detect: " << det.message() << "\n";
+      return flags::kExitBadData;
+    }
+    WriteBoxRows(boxes, Basename(marker.scans()[i].path), *det.value());
+    buses += det.value()->NumBuses();
+    scan_bar.Update(static_cast<int64_t>(i + 1), static_cast<int64_t>(marker.scans().size()));
+  }
+  scan_bar.Finish();
   for (const std::string& m : obs.stats().messages) std::cerr << "warning: " << m << "\n";
   std::cout << marker.scans().size() << " scan(s), " << buses << " bus detection(s); " << epochs << " epoch(s), "
             << matched << " with a scan, " << no_position << " without a position; " << nlos_marks

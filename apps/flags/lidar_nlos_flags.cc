@@ -24,6 +24,17 @@ const FlagGroup<LidarMarkOptions>& LidarMarkFlags() {
           Optional("static_heading_deg",
                    "override rig.flags: heading when pose.csv is absent, degrees clockwise from north", &L::marker,
                    &LidarNlosOptions::static_heading_deg),
+          Field("lidar_deskew", "deskew raw scans (per-point time, or from the rig's turn) with the rig's motion",
+                &L::marker, &LidarNlosOptions::deskew),
+          Field("lidar_track",
+                "track buses over every scan up to the epoch and predict them to it (false: the nearest scan only)",
+                &L::marker, &LidarNlosOptions::track),
+          Field("lidar_look_face_margin_m", "tracking: a return this close to a predicted bus's face is the bus, metres",
+                &L::marker, &LidarNlosOptions::look_face_margin_m),
+          Field("course_min_speed_mps",
+                "without pose.csv the heading is the course of the solver's velocity above this speed (held below), "
+                "m/s",
+                &L::marker, &LidarNlosOptions::course_min_speed_mps),
       },
       {{"method", "nlos_method"}, {"match_tolerance_s", "lidar_match_tolerance_s"}});
   return group;
@@ -39,6 +50,9 @@ Result<LidarMarkOptions> LidarMarkOptionsFromFlags(double snr_threshold_dbhz) {
   if (!los.ok()) return los.status();
   o.marker.detector = detector.value();
   o.marker.los = los.value();
+  auto tracker = TrackerOptionsFromFlags();
+  if (!tracker.ok()) return tracker.status();
+  o.marker.tracker = tracker.value();
   o.marker.los.paper.snr_threshold_dbhz = snr_threshold_dbhz;
   if (o.nlos_method == "paper" || o.nlos_method == "geometric") o.marker.method = o.nlos_method;
   const std::string invalid = o.marker.Validate();
@@ -47,7 +61,7 @@ Result<LidarMarkOptions> LidarMarkOptionsFromFlags(double snr_threshold_dbhz) {
 }
 
 std::vector<const FlagGroupBase*> LidarMarkFlagGroups() {
-  return Concat({&LidarMarkFlags(), &LosFlags()}, DetectorFlagGroups());
+  return Concat({&LidarMarkFlags(), &TrackerFlags(), &LosFlags()}, DetectorFlagGroups());
 }
 
 }  // namespace skygraph::flags

@@ -13,6 +13,9 @@ using perception::DetectorOptions;
 using perception::GroundOptions;
 using perception::LosOptions;
 using perception::PaperNlosOptions;
+using perception::FaceMergeOptions;
+using perception::TrackerOptions;
+using perception::VisibilityOptions;
 
 const FlagGroup<CropOptions>& CropFlags() {
   using C = CropOptions;
@@ -20,21 +23,43 @@ const FlagGroup<CropOptions>& CropFlags() {
       "perception", "perception: crop (perception/segmentation.h CropOptions)",
       {
           Custom<C, std::string>(
-              "ego_box_m", "the car's own returns: xmin,ymin,zmin,xmax,ymax,zmax in the LiDAR frame, metres",
+              "ego_box_m",
+              "override rig.flags: the car's own returns, xmin,ymin,zmin,xmax,ymax,zmax in the LiDAR frame, metres "
+              "(\"\": the log's --ego_box_m, none when it has none)",
               [](const C& o) {
                 std::string text;
-                for (int i = 0; i < 6; ++i) {
-                  text += (i ? "," : "") + FormatNumber(i < 3 ? o.ego_min_m[i] : o.ego_max_m[i - 3]);
+                for (int i = 0; o.ego_box && i < 6; ++i) {
+                  text += (i ? "," : "") + FormatNumber(i < 3 ? o.ego_box->min_m[i] : o.ego_box->max_m[i - 3]);
                 }
                 return text;
               },
               [](const std::string& text, C* o) {
+                if (text.empty()) {
+                  o->ego_box.reset();
+                  return Status::Ok();
+                }
                 auto box = ParseNumberList("ego_box_m", text, 6);
                 if (!box.ok()) return box.status();
+                perception::AxisBox b;
                 for (int i = 0; i < 3; ++i) {
-                  o->ego_min_m[i] = static_cast<float>(box.value()[i]);
-                  o->ego_max_m[i] = static_cast<float>(box.value()[i + 3]);
+                  b.min_m[i] = static_cast<float>(box.value()[i]);
+                  b.max_m[i] = static_cast<float>(box.value()[i + 3]);
                 }
+                o->ego_box = b;
+                return Status::Ok();
+              }),
+          Custom<C, std::string>(
+              "lidar_blind_radius_m",
+              "points nearer the sensor (3D range) are dropped, metres (\"\": the sensor model's blind radius)",
+              [](const C& o) { return o.blind_radius_m ? FormatNumber(*o.blind_radius_m) : std::string(); },
+              [](const std::string& text, C* o) {
+                if (text.empty()) {
+                  o->blind_radius_m.reset();
+                  return Status::Ok();
+                }
+                auto r = ParseNumberList("lidar_blind_radius_m", text, 1);
+                if (!r.ok()) return r.status();
+                o->blind_radius_m = static_cast<float>(r.value()[0]);
                 return Status::Ok();
               }),
           Field("max_range_m", "points farther (horizontally) are dropped, metres", &C::max_range_m),
@@ -94,15 +119,22 @@ const FlagGroup<BusClassOptions>& BusClassFlags() {
   static const FlagGroup<B> group(
       "perception", "perception: bus classification, eq. (2)-(3) (perception/bus_classifier.h BusClassOptions)",
       {
-          Numbers<B, double>("bus_length_range_m", "accepted measured length, min,max metres",
+          Numbers<B, double>("bus_length_range_m", "accepted length (an interval when an end is cut), min,max metres",
                              {&B::min_length_m, &B::max_length_m}),
           Numbers<B, double>("bus_width_range_m", "accepted measured width, min,max metres",
                              {&B::min_width_m, &B::max_width_m}),
-          Numbers<B, double>("bus_height_range_m", "accepted measured height, min,max metres",
+          Numbers<B, double>("bus_height_range_m", "accepted top above the ground (an interval when cut), min,max metres",
                              {&B::min_height_m, &B::max_height_m}),
           Field("bus_max_bottom_m", "a bus's lowest point is at most this above the local ground, metres",
                 &B::max_bottom_above_ground_m),
           Field("bus_min_points", "fewer points cannot give a reliable size", &B::min_points),
+          Field("bus_min_seen_height_m", "a thinner band (one beam of something far) gives no size, metres",
+                &B::min_seen_height_m),
+          Field("bus_size_tolerance_m", "a measured extent is its value within this, metres", &B::size_tolerance_m),
+          Field("bus_cut_min_length_m",
+                "cut side: a face with one end cut by an occluder, the crop or the range is a bus from this seen "
+                "length, metres (0: off)",
+                &B::cut_min_length_m),
           Field("bus_tall_min_height_m",
                 "end-on or occluded bus: a shorter box is a bus when its measured height reaches this, metres "
                 "(0: off)",
@@ -133,6 +165,10 @@ const FlagGroup<DetectorOptions>& DetectorFlags() {
   static const FlagGroup<D> group(
       "perception", "perception: detector (perception/bus_detector.h DetectorOptions)",
       {
+          Field("lidar_model",
+                "override rig.flags: sensor model for the blind radius and the beams (HDL-32E, VLP-32C, VLP-16, "
+                "HDL-64E; \"\": the log's --lidar_model, else HDL-32E)",
+                &D::lidar_model),
           Choice("cluster_method", "clusterer: grid (ours) or pcl (pcl::EuclideanClusterExtraction)",
                  perception::ClusterMethodName, {perception::ClusterMethod::kGrid, perception::ClusterMethod::kPcl},
                  &D::cluster_method),
@@ -140,6 +176,77 @@ const FlagGroup<DetectorOptions>& DetectorFlags() {
           Field("box_ground_margin_m",
                 "the ground under a box is the lowest point within this of its footprint, metres", &D::ground_margin_m),
           Field("box_ground_slope", "... and at most the scan's z0 + this * range (road grade)", &D::box_ground_slope),
+      });
+  return group;
+}
+
+const FlagGroup<VisibilityOptions>& VisibilityFlags() {
+  using V = VisibilityOptions;
+  static const FlagGroup<V> group(
+      "perception", "perception: what is seen and what is cut, Fig. 2 (perception/visibility.h VisibilityOptions)",
+      {
+          Field("vis_column_deg", "azimuth bin of the range image, degrees", &V::column_deg),
+          Field("vis_look_deg", "an occluder is looked for at least this far past an edge, degrees", &V::look_deg),
+          Field("vis_look_m", "... or this far at the edge's range, whichever is wider, metres", &V::look_m),
+          Field("vis_occluder_margin_m", "a return this much nearer than an edge is in front of it, metres",
+                &V::occluder_margin_m),
+          Field("vis_continuation_m", "a return this close to the face's line past an edge continues the face, metres",
+                &V::continuation_m),
+          Field("vis_edge_tolerance_m", "beams whose extreme is within this of the silhouette edge define it, metres",
+                &V::edge_tolerance_m),
+          Field("vis_min_cut_fraction", "an edge (or the bottom) is cut when at least this fraction of its beams is",
+                &V::min_cut_fraction),
+          Field("vis_face_min_width_m", "a cluster at least this wide shows an end face (its width measured), metres",
+                &V::face_min_width_m),
+          Field("vis_ground_cut_m", "a bottom this close above the ground is cut by the ground removal, metres",
+                &V::ground_cut_m),
+          Field("vis_under_margin_m", "open under: the road seen this far behind the face (closed: this close), metres",
+                &V::under_margin_m),
+          Field("vis_under_beams", "... in one of this many beams below a column's lowest return", &V::under_beams),
+          Field("vis_under_min_columns", "... in at least this many columns (fewer checked: unknown)",
+                &V::under_min_columns),
+          Field("vis_under_min_fraction", "... and this fraction of them, else closed under", &V::under_min_fraction),
+          Field("vis_min_piece_length_m", "shorter clusters are not analysed, metres", &V::min_piece_length_m),
+          Field("vis_max_hidden_bottom_m", "clusters whose bottom is higher above the ground are not analysed, metres",
+                &V::max_hidden_bottom_m),
+      });
+  return group;
+}
+
+const FlagGroup<FaceMergeOptions>& FaceMergeFlags() {
+  using F = FaceMergeOptions;
+  static const FlagGroup<F> group(
+      "perception", "perception: a face split by an occluder's shadow (perception/bus_detector.h FaceMergeOptions)",
+      {
+          Field("merge_max_yaw_deg", "the pieces' directions differ by at most this, degrees", &F::max_yaw_deg),
+          Field("merge_max_offset_m", "their near faces are at most this apart across, metres", &F::max_offset_m),
+          Field("merge_max_gap_m", "the gap between them along the face is at most this, metres", &F::max_gap_m),
+          Field("face_band_m", "a side face with clutter in front: its points within this of its band, metres (0: off)",
+                &F::face_band_m),
+          Field("face_min_length_m", "... for clusters at least this long, metres", &F::face_min_length_m),
+          Field("face_min_fraction", "... holding at least this fraction of the points", &F::face_min_fraction),
+      });
+  return group;
+}
+
+const FlagGroup<TrackerOptions>& TrackerFlags() {
+  using T = TrackerOptions;
+  static const FlagGroup<T> group(
+      "perception", "perception: bus tracker over scans (perception/tracker.h TrackerOptions)",
+      {
+          Field("track_gate_m", "a detection this close to a predicted centre can update the track, metres",
+                &T::gate_m),
+          Field("track_max_unseen_s", "a track no ray reaches is kept on its prediction this long, seconds",
+                &T::max_unseen_s),
+          Field("track_max_hidden_s", "a track not detected as a bus is dropped this long after its last detection, s",
+                &T::max_hidden_s),
+          Field("track_min_through", "rays seen through a predicted bus that drop it (at least) ...", &T::min_through),
+          Field("track_through_fraction", "... and this fraction of the rays that reach it", &T::through_fraction),
+          Field("track_accel_sigma_mps2", "white-noise acceleration of the constant-velocity model, m/s^2",
+                &T::accel_sigma_mps2),
+          Field("track_position_sigma_m", "a detected centre's noise across the bus, metres", &T::position_sigma_m),
+          Field("track_initial_speed_sigma_mps", "a new track's velocity uncertainty, m/s", &T::initial_speed_sigma_mps),
+          Field("track_max_speed_mps", "a track faster than this is reset to the detection, m/s", &T::max_speed_mps),
       });
   return group;
 }
@@ -168,6 +275,7 @@ Result<BoxFitOptions> BoxFitOptionsFromFlags() { return OptionsFromFlags(BoxFitF
 Result<BusClassOptions> BusClassOptionsFromFlags() { return OptionsFromFlags(BusClassFlags()); }
 Result<BusSize> BusSizeFromFlags() { return OptionsFromFlags(BusSizeFlags()); }
 Result<LosOptions> LosOptionsFromFlags() { return OptionsFromFlags(LosFlags()); }
+Result<TrackerOptions> TrackerOptionsFromFlags() { return OptionsFromFlags(TrackerFlags()); }
 
 Result<DetectorOptions> DetectorOptionsFromFlags() {
   DetectorOptions d;
@@ -179,8 +287,10 @@ Result<DetectorOptions> DetectorOptionsFromFlags() {
   auto box = BoxFitOptionsFromFlags();
   auto bus = BusClassOptionsFromFlags();
   auto size = BusSizeFromFlags();
+  auto visibility = OptionsFromFlags(VisibilityFlags());
+  auto merge = OptionsFromFlags(FaceMergeFlags());
   for (const Status* s : {&crop.status(), &ground.status(), &cluster.status(), &box.status(), &bus.status(),
-                          &size.status()}) {
+                          &size.status(), &visibility.status(), &merge.status()}) {
     if (!s->ok()) return *s;
   }
   d.crop = crop.value();
@@ -189,12 +299,14 @@ Result<DetectorOptions> DetectorOptionsFromFlags() {
   d.box = box.value();
   d.bus = bus.value();
   d.bus_size = size.value();
+  d.visibility = visibility.value();
+  d.merge = merge.value();
   return Validated(d);
 }
 
 std::vector<const FlagGroupBase*> DetectorFlagGroups() {
-  return {&CropFlags(), &GroundFlags(), &ClusterFlags(), &BoxFitFlags(), &BusClassFlags(), &BusSizeFlags(),
-          &DetectorFlags()};
+  return {&CropFlags(),         &GroundFlags(),    &ClusterFlags(),  &BoxFitFlags(), &VisibilityFlags(),
+          &FaceMergeFlags(),    &BusClassFlags(),  &BusSizeFlags(),  &DetectorFlags()};
 }
 
 }  // namespace skygraph::flags

@@ -54,7 +54,7 @@ TEST(FlagGroup, DefaultsAreTheStructDefaults) {
   EXPECT_EQ(std::get<double>(SnapshotFlags().flags()[0].default_value), SnapshotOptions{}.elevation_mask_deg);
   EXPECT_EQ(std::get<int32_t>(GraphFlags().flags()[0].default_value), GraphOptions{}.window_epochs);
   EXPECT_EQ(std::get<std::string>(BusSizeFlags().flags()[0].default_value), "12.8,2.5,4.4");
-  EXPECT_EQ(std::get<std::string>(CropFlags().flags()[0].default_value), "-2.5,-2.5,-3,2.5,2.5,3");
+  EXPECT_EQ(std::get<std::string>(CropFlags().flags()[0].default_value), "");  // no ego box: the rig.flags one
   EXPECT_EQ(std::get<std::string>(MeasurementFlags().flags()[0].default_value), "G,R,E,C,J");
   EXPECT_EQ(std::get<std::string>(SolveRunFlags().flags()[0].default_value), "ls,ls_esf,wls_esf,wls_esf_ne");
 }
@@ -93,8 +93,9 @@ TEST(FlagGroup, ValuesReachTheFields) {
   EXPECT_EQ(d->cluster.tolerance_m, 0.7f);
   EXPECT_EQ(d->bus.min_length_m, 9.0);
   EXPECT_EQ(d->bus.max_length_m, 13.5);
-  EXPECT_EQ(d->crop.ego_min_m.y(), -1.5f);
-  EXPECT_EQ(d->crop.ego_max_m.z(), 2.0f);
+  ASSERT_TRUE(d->crop.ego_box.has_value());
+  EXPECT_EQ(d->crop.ego_box->min_m.y(), -1.5f);
+  EXPECT_EQ(d->crop.ego_box->max_m.z(), 2.0f);
   EXPECT_EQ(d->cluster_method, perception::ClusterMethod::kPcl);
   EXPECT_EQ(d->ground.mode_min_range_m, 3.0f);
   EXPECT_EQ(d->ground.mode_max_range_m, 20.0f);
@@ -149,6 +150,33 @@ TEST(LidarMarkFlags, MethodAndTableOneThreshold) {
   EXPECT_EQ(marks->marker.method, "paper");
   EXPECT_EQ(*marks->marker.antenna_in_lidar_m, Eigen::Vector3d(0.1, 0, 0.35));
   EXPECT_EQ(*marks->marker.static_heading_deg, 130.0);
+  // Issue 8: the rig overrides of the detector, the moving-scene options and the tracker.
+  EXPECT_FALSE(marks->marker.detector.crop.ego_box.has_value());  // default: the log's rig.flags
+  EXPECT_FALSE(marks->marker.detector.crop.blind_radius_m.has_value());
+  EXPECT_TRUE(marks->marker.track);
+  Set("lidar_model", "VLP-16");
+  Set("lidar_blind_radius_m", "0.6");
+  Set("lidar_track", "false");
+  Set("lidar_deskew", "false");
+  Set("course_min_speed_mps", "1.5");
+  Set("track_gate_m", "2.5");
+  Set("vis_column_deg", "0.25");
+  Set("merge_max_gap_m", "4");
+  Set("bus_cut_min_length_m", "9");
+  marks = LidarMarkOptionsFromFlags(45.0);
+  ASSERT_TRUE(marks.ok()) << marks.message();
+  EXPECT_EQ(marks->marker.detector.lidar_model, "VLP-16");
+  EXPECT_EQ(*marks->marker.detector.crop.blind_radius_m, 0.6f);
+  EXPECT_FALSE(marks->marker.track);
+  EXPECT_FALSE(marks->marker.deskew);
+  EXPECT_EQ(marks->marker.course_min_speed_mps, 1.5);
+  EXPECT_EQ(marks->marker.tracker.gate_m, 2.5);
+  EXPECT_EQ(marks->marker.detector.visibility.column_deg, 0.25);
+  EXPECT_EQ(marks->marker.detector.merge.max_gap_m, 4.0);
+  EXPECT_EQ(marks->marker.detector.bus.cut_min_length_m, 9.0);
+  Set("track_gate_m", "0");  // the tracker's own Validate()
+  EXPECT_FALSE(LidarMarkOptionsFromFlags(45.0).ok());
+  Set("track_gate_m", "3");
 
   // auto: geometric with a log's lidar/, none without.
   Set("nlos_method", "auto");

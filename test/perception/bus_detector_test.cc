@@ -29,9 +29,10 @@ void Print(const char* name, const DetectionResult& r) {
               r.cropped_points, r.object_points, r.ground_z0_m, r.detections.size(), r.NumBuses());
   for (const Detection& d : r.detections) {
     if (d.box.length_m < 3.0 && !d.bus) continue;
-    std::printf("  %s c=(%.2f,%.2f,%.2f) yaw=%.3f lwh=%.2f,%.2f,%.2f n=%d ground=%.2f %s\n", d.bus ? "BUS" : "   ",
+    std::printf("  %s c=(%.2f,%.2f,%.2f) yaw=%.3f lwh=%.2f,%.2f,%.2f n=%d ground=%.2f %s [%s]\n", d.bus ? "BUS" : "   ",
                 d.box.center_m.x(), d.box.center_m.y(), d.box.center_m.z(), d.box.yaw_rad, d.box.length_m,
-                d.box.width_m, d.box.height_m, d.points, d.ground_z_m, d.why_not_bus.c_str());
+                d.box.width_m, d.box.height_m, d.points, d.ground_z_m, d.bus ? BusEvidenceName(d.evidence) : d.why_not_bus.c_str(),
+                d.view.Describe().c_str());
   }
 }
 
@@ -49,10 +50,10 @@ const Detection* Nearest(const DetectionResult& r, const Label& l, double* dist)
   return best;
 }
 
-DetectionResult DetectFile(const std::string& relative, ClusterMethod method = ClusterMethod::kGrid) {
-  auto scan = ReadScan(SharedData(relative));
+DetectionResult DetectFile(const skygraph::testing::RealScan& s, ClusterMethod method = ClusterMethod::kGrid) {
+  auto scan = ReadScan(SharedData(s.pcd));
   EXPECT_TRUE(scan.ok()) << scan.message();
-  DetectorOptions options;
+  DetectorOptions options = skygraph::testing::OptionsFor<DetectorOptions>(s);
   options.cluster_method = method;
   EXPECT_EQ(options.Validate(), "");
   BusDetector detector(options);
@@ -72,12 +73,14 @@ TEST(BusDetector, InvalidOptionsAreNamed) {
 
 // A bus right beside the car (near face 2.6 m away, seen from 0.3 m to 2.8 m
 // above the road; the lowest 0.25 m go with the ground): the car's roof hides the road on the near side, the bus the
-// road behind it. The extension must still stand on the road (z = -1.95).
+// road behind it but for the strip seen under it. The extension must still stand on the road (z = -1.95).
 TEST(BusDetector, BusBesideTheCarStandsOnTheRoad) {
   Points p;
   for (float x = -40; x <= 40; x += 0.25f) {
     for (float y = -40; y <= 40; y += 0.25f) {
-      const bool hidden = std::abs(x) < 9.0f && y > -3.0f && y < 8.0f;  // roof + bus shadow
+      // Roof and bus shadow; under the bus (0.3 m off the road) the road is seen from y = 3.1 to 6.0.
+      const bool under = std::abs(x) < 6.0f && y > 3.1f && y < 6.0f;
+      const bool hidden = std::abs(x) < 9.0f && y > -3.0f && y < 8.0f && !under;
       if (!hidden) p.emplace_back(x, y, -1.95f);
     }
   }
@@ -102,7 +105,7 @@ TEST(BusDetector, Argoverse2BusIsTheOneDetection) {
   const auto& s = skygraph::testing::RealScans()[0];
   SKYGRAPH_REQUIRE_DATA(s.pcd);
   for (ClusterMethod method : {ClusterMethod::kGrid, ClusterMethod::kPcl}) {
-    const DetectionResult r = DetectFile(s.pcd, method);
+    const DetectionResult r = DetectFile(s, method);
     Print(s.name, r);
     EXPECT_NEAR(r.ground_z0_m, -0.35, 0.2);
     ASSERT_EQ(r.NumBuses(), 1) << ClusterMethodName(method);
@@ -123,7 +126,10 @@ TEST(BusDetector, Argoverse2BusIsTheOneDetection) {
       // The extension keeps the face seen from the sensor (the bus's left side, nearer y = 0).
       const double seen_y = d.box.center_m.y() + 0.5 * d.box.width_m;
       EXPECT_NEAR(d.extended.center_m.y() + 0.5 * d.extended.width_m, seen_y, 0.05);
-      EXPECT_NEAR(d.extended.length_m, 12.8, 1e-9);
+      // Both ends are seen (the whole side, 12.05 m with the mirrors): the length stays, the cut top grows to 4.4 m.
+      EXPECT_EQ(d.view.end_min, Cut::kNone);
+      EXPECT_EQ(d.view.end_max, Cut::kNone);
+      EXPECT_NEAR(d.extended.length_m, d.box.length_m, 1e-9);
       EXPECT_NEAR(d.extended.width_m, std::max(2.5, d.box.width_m), 1e-9);  // mirrors make the seen box wider
       EXPECT_NEAR(d.extended.BottomZ(), d.ground_z_m, 0.3);
       EXPECT_NEAR(d.extended.height_m, 4.4, 0.3);
@@ -145,7 +151,7 @@ TEST(BusDetector, Argoverse2BusIsTheOneDetection) {
 TEST(BusDetector, NuscenesTruckAndCarsAreNotBuses) {
   const auto& s = skygraph::testing::RealScans()[1];
   SKYGRAPH_REQUIRE_DATA(s.pcd);
-  const DetectionResult r = DetectFile(s.pcd);
+  const DetectionResult r = DetectFile(s);
   Print(s.name, r);
   EXPECT_NEAR(r.ground_z0_m, -1.9, 0.2);
   EXPECT_EQ(r.NumBuses(), 0);
@@ -170,7 +176,7 @@ TEST(BusDetector, NuscenesTruckAndCarsAreNotBuses) {
 TEST(BusDetector, KittiHasNoBus) {
   const auto& s = skygraph::testing::RealScans()[2];
   SKYGRAPH_REQUIRE_DATA(s.pcd);
-  const DetectionResult r = DetectFile(s.pcd);
+  const DetectionResult r = DetectFile(s);
   Print(s.name, r);
   EXPECT_NEAR(r.ground_z0_m, -1.73, 0.2);
   EXPECT_EQ(r.NumBuses(), 0);

@@ -1,0 +1,161 @@
+#include "perception/tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include <Eigen/Dense>
+
+namespace skygraph::perception {
+namespace {
+
+// Measurement covariance of an extended box's centre.
+Eigen::Matrix2d CentreCovariance(const BusMeasurement& m, double sigma_m) {
+  const Eigen::Vector2d u = m.box.axes.col(0).head<2>().normalized();
+  const double along = sigma_m * sigma_m + 0.25 * m.extension_m * m.extension_m;
+  return along * u * u.transpose() + sigma_m * sigma_m * (Eigen::Matrix2d::Identity() - u * u.transpose());
+}
+
+}  // namespace
+
+RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m) {
+  RayEvidence e;
+  // Only rays within the box's azimuth interval can enter it.
+  const std::vector<Eigen::Vector3d> corners = box.Corners();
+  const double az_c = std::atan2(box.center_m.y(), box.center_m.x());
+  double lo = 0.0, hi = 0.0;
+  for (const Eigen::Vector3d& c : corners) {
+    double a = std::atan2(c.y(), c.x()) - az_c;
+    a = std::remainder(a, 2.0 * 3.14159265358979323846);
+    lo = std::min(lo, a);
+    hi = std::max(hi, a);
+  }
+  const bool around = box.Intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()) || hi - lo > 3.0;
+  const Eigen::Vector2d d_lo(std::cos(az_c + lo), std::sin(az_c + lo)), d_hi(std::cos(az_c + hi), std::sin(az_c + hi));
+  for (const Eigen::Vector3f& pf : points) {
+    if (!around) {
+      const double x = pf.x(), y = pf.y();
+      if (d_lo.x() * y - d_lo.y() * x < 0.0 || x * d_hi.y() - y * d_hi.x() < 0.0) continue;
+    }
+    const Eigen::Vector3d p = pf.cast<double>();
+    const double r = p.norm();
+    if (r < 1e-3) continue;
+    double t_enter = 0.0;
+    if (!box.Intersect(Eigen::Vector3d::Zero(), p / r, &t_enter)) continue;
+    if (r < t_enter - face_margin_m) ++e.blocked;
+    else if (r <= t_enter + face_margin_m) ++e.face;
+    else ++e.through;
+  }
+  return e;
+}
+
+std::string TrackerOptions::Validate() const {
+  if (!(gate_m > 0.0)) return "tracker: gate_m must be > 0";
+  if (!(max_unseen_s >= 0.0 && max_hidden_s >= 0.0)) return "tracker: max_unseen_s and max_hidden_s must be >= 0";
+  if (min_through < 1 || !(through_fraction > 0.0 && through_fraction <= 1.0)) {
+    return "tracker: need min_through >= 1 and through_fraction in (0, 1]";
+  }
+  if (!(accel_sigma_mps2 > 0.0 && position_sigma_m > 0.0 && initial_speed_sigma_mps > 0.0 && max_speed_mps > 0.0)) {
+    return "tracker: accel_sigma_mps2, position_sigma_m, initial_speed_sigma_mps and max_speed_mps must be > 0";
+  }
+  return "";
+}
+
+void BusTracker::PredictTrack(Track* t, double t_s) const {
+  const double dt = t_s - t->time_s;
+  if (dt <= 0.0) return;
+  Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
+  F(0, 2) = F(1, 3) = dt;
+  const double q = options_.accel_sigma_mps2 * options_.accel_sigma_mps2;
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
+  for (int i = 0; i < 2; ++i) {
+    Q(i, i) = q * dt * dt * dt / 3.0;
+    Q(i, i + 2) = Q(i + 2, i) = q * dt * dt / 2.0;
+    Q(i + 2, i + 2) = q * dt;
+  }
+  t->state = F * t->state;
+  t->cov = F * t->cov * F.transpose() + Q;
+  t->box.center_m.head<2>() = t->state.head<2>();
+  t->time_s = t_s;
+}
+
+void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, const Look& look) {
+  for (Track& t : tracks_) PredictTrack(&t, t_s);
+  // Gating and global nearest-neighbour assignment.
+  std::vector<std::tuple<double, size_t, size_t>> pairs;
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    for (size_t j = 0; j < buses.size(); ++j) {
+      const double d = (buses[j].box.center_m.head<2>() - tracks_[i].state.head<2>()).norm();
+      if (d <= options_.gate_m) pairs.emplace_back(d, i, j);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<bool> track_used(tracks_.size(), false), bus_used(buses.size(), false);
+  for (const auto& [d, i, j] : pairs) {
+    if (track_used[i] || bus_used[j]) continue;
+    track_used[i] = bus_used[j] = true;
+    Track& t = tracks_[i];
+    PredictTrack(&t, t_s + buses[j].time_offset_s);
+    const Eigen::Matrix2d R = CentreCovariance(buses[j], options_.position_sigma_m);
+    const Eigen::Matrix2d S = t.cov.topLeftCorner<2, 2>() + R;
+    const Eigen::Matrix<double, 4, 2> K = t.cov.leftCols<2>() * S.inverse();
+    t.state += K * (buses[j].box.center_m.head<2>() - t.state.head<2>());
+    t.cov = (Eigen::Matrix4d::Identity() - K * Eigen::Matrix<double, 2, 4>::Identity()) * t.cov;
+    if (t.state.tail<2>().norm() > options_.max_speed_mps) {
+      t.state << buses[j].box.center_m.head<2>(), 0.0, 0.0;
+      t.cov.setZero();
+      t.cov.topLeftCorner<2, 2>() = R;
+      t.cov.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity() * options_.initial_speed_sigma_mps * options_.initial_speed_sigma_mps;
+    }
+    t.box = buses[j].box;
+    t.box.center_m.head<2>() = t.state.head<2>();
+    t.last_bus_s = t.last_seen_s = t_s;
+    ++t.hits;
+  }
+  // Tracks not detected as a bus: what do the rays into them say?
+  std::vector<bool> gone(tracks_.size(), false);
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    if (track_used[i] || !look) continue;
+    const RayEvidence e = look(tracks_[i].box);
+    const int reached = e.face + e.through;
+    if (e.through >= options_.min_through && e.through >= options_.through_fraction * reached) gone[i] = true;
+    else if (e.face > 0) tracks_[i].last_seen_s = t_s;
+  }
+  size_t kept = 0;
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    const Track& t = tracks_[i];
+    if (gone[i] || t_s - t.last_seen_s > options_.max_unseen_s || t_s - t.last_bus_s > options_.max_hidden_s) continue;
+    tracks_[kept++] = t;
+  }
+  tracks_.resize(kept);
+  // New tracks.
+  for (size_t j = 0; j < buses.size(); ++j) {
+    if (bus_used[j]) continue;
+    Track t;
+    t.id = next_id_++;
+    t.state << buses[j].box.center_m.head<2>(), 0.0, 0.0;
+    t.cov.setZero();
+    t.cov.topLeftCorner<2, 2>() = CentreCovariance(buses[j], options_.position_sigma_m);
+    t.cov.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity() * options_.initial_speed_sigma_mps * options_.initial_speed_sigma_mps;
+    t.time_s = t_s + buses[j].time_offset_s;
+    t.box = buses[j].box;
+    t.last_bus_s = t.last_seen_s = t_s;
+    t.hits = 1;
+    tracks_.push_back(t);
+  }
+}
+
+std::vector<Box3> BusTracker::Predict(double t_s, std::vector<int>* ids) const {
+  std::vector<Box3> out;
+  if (ids != nullptr) ids->clear();
+  for (const Track& t : tracks_) {
+    Box3 b = t.box;
+    const double dt = std::max(0.0, t_s - t.time_s);
+    b.center_m.head<2>() = t.state.head<2>() + dt * t.state.tail<2>();
+    out.push_back(b);
+    if (ids != nullptr) ids->push_back(t.id);
+  }
+  return out;
+}
+
+}  // namespace skygraph::perception
