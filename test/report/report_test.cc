@@ -89,8 +89,9 @@ TEST_F(Report, TableTwoEqualsSummaryJson) {
     std::snprintf(buf, sizeof(buf), "%.1f %%", m["pct_3d_below_15m"].get<double>());
     EXPECT_EQ(cells[9], buf) << mode;
     // NLOS precision and recall on the LiDAR rows (experiment.json), blank elsewhere.
-    const auto ends = [&](const std::string& tail) {
-      return mode.size() > tail.size() && mode.compare(mode.size() - tail.size(), tail.size(), tail) == 0;
+    const std::string name = mode;  // a lambda cannot capture a structured binding before C++20 (clang)
+    const auto ends = [&name](const std::string& tail) {
+      return name.size() > tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
     };
     const bool lidar = ends("_paper") || ends("_geometric");
     EXPECT_EQ(cells[12].empty(), !lidar) << mode;
