@@ -32,16 +32,10 @@ BatchSolveMode::BatchSolveMode(const GraphOptions& graph, const SnapshotOptions&
 
 std::vector<ModeEpoch> BatchSolveMode::AddEpoch(MeasurementSet* set) {
   MeasurementSet graph_set = *set;
-  snapshots_.push_back(init_.Solve(&graph_set));
-  sets_.push_back(std::move(graph_set));
-  return {};
+  const EpochSolution snapshot = init_.Solve(&graph_set);
+  return FromGraphs(batch_.AddEpoch(graph_set, snapshot));
 }
 
-std::vector<ModeEpoch> BatchSolveMode::Finish() {
-  std::vector<ModeEpoch> out = FromGraphs(batch_.Solve(sets_, snapshots_, &tdcp_stats_));
-  sets_.clear();
-  snapshots_.clear();
-  return out;
-}
+std::vector<ModeEpoch> BatchSolveMode::Finish() { return FromGraphs(batch_.Finish()); }
 
 }  // namespace skygraph

@@ -1,7 +1,8 @@
 // The factor-graph modes behind the SolveMode interface
 // (docs/factor_graph.md): window / window_ne (WindowSolver, one estimate per
 // epoch in real time, or as each epoch leaves the window when smoothed) and
-// fgo / fgo_ne (BatchSolver over the whole log at the end). Every epoch's
+// fgo / fgo_ne (BatchSolver over the whole log at the end, or in segments
+// as the epochs come with --fgo_segment_epochs). Every epoch's
 // states start at its snapshot solution (wls_esf; wls_esf_ne for *_ne).
 #pragma once
 
@@ -30,18 +31,19 @@ class BatchSolveMode : public SolveMode {
  public:
   BatchSolveMode(const GraphOptions& graph, const SnapshotOptions& init, const NavData& nav,
                  const MeasurementOptions& measurement, const Eigen::Vector3d& start_ecef_m);
-  std::vector<ModeEpoch> AddEpoch(MeasurementSet* set) override;  // keeps the epoch, returns nothing
-  std::vector<ModeEpoch> Finish() override;                       // solves the log
+  // Keeps the epoch; returns nothing (one batch), or a solved segment's
+  // epochs (--fgo_segment_epochs).
+  std::vector<ModeEpoch> AddEpoch(MeasurementSet* set) override;
+  std::vector<ModeEpoch> Finish() override;  // solves the log, or its last segment
   bool has_dynamics() const override { return true; }
   const Eigen::Vector3d& position() const override { return init_.position(); }
-  std::optional<TdcpStats> tdcp_stats() const override { return tdcp_stats_; }
+  std::optional<TdcpStats> tdcp_stats() const override { return batch_.tdcp_stats(); }
+  // Measurement sets held now (BatchSolver::HeldSets).
+  int held_sets() const { return batch_.HeldSets(); }
 
  private:
   ChainedSnapshotSolver init_;
   BatchSolver batch_;
-  TdcpStats tdcp_stats_;  // of the last Finish
-  std::vector<MeasurementSet> sets_;  // the log kept in memory
-  std::vector<EpochSolution> snapshots_;
 };
 
 }  // namespace skygraph

@@ -65,6 +65,12 @@ std::string GraphOptions::Validate() const {
   if (!(relinearize_m > 0.0)) return "graph: relinearize_m must be positive";
   if (max_relinearizations < 0) return "graph: max_relinearizations must be non-negative";
   if (max_solver_iterations < 1) return "graph: max_solver_iterations must be at least 1";
+  if (fgo_segment_epochs < 0) return "graph: fgo_segment_epochs must be >= 0 (0: one batch)";
+  if (fgo_segment_overlap_epochs < 0) return "graph: fgo_segment_overlap_epochs must be >= 0";
+  if (fgo_segment_epochs > 0 && fgo_segment_overlap_epochs >= fgo_segment_epochs) {
+    return "graph: fgo_segment_overlap_epochs (" + std::to_string(fgo_segment_overlap_epochs) +
+           ") must be less than fgo_segment_epochs (" + std::to_string(fgo_segment_epochs) + ")";
+  }
   return snapshot.Validate();
 }
 

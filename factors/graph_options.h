@@ -73,6 +73,13 @@ struct GraphOptions {
   int max_solver_iterations = 10;         // Ceres iterations per solve
   bool compute_covariance = true;         // window: exact marginal covariance of the newest position (+~0.2 ms an
                                           // epoch); false: the epoch's own pseudorange information (an upper bound)
+  // fgo in segments (docs/factor_graph.md, "Segmented fgo"): each segment solves
+  // fgo_segment_epochs + fgo_segment_overlap_epochs nodes with, on its first
+  // node, the marginal prior of everything before it; its first
+  // fgo_segment_epochs are output, the overlap is solved again by the next
+  // segment. Memory and time per segment stay those of a segment's length.
+  int fgo_segment_epochs = 0;             // fgo: epochs output per segment (0: one batch over the whole log), epochs
+  int fgo_segment_overlap_epochs = 60;    // fgo segments: epochs past a segment's output solved with it (< segment), epochs
   ProgressOptions progress;               // batch (fgo): its bars on stderr (the window pass, the iterations)
   std::string Validate() const;           // "" when valid
 };

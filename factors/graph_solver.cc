@@ -679,6 +679,80 @@ bool EvaluateInformation(ceres::Problem* problem, const std::vector<double*>& bl
   return h->allFinite();
 }
 
+// Marginalises `oldest` onto `next` (docs/factor_graph.md, "Solvers"): every
+// factor touching oldest (its pseudoranges and Dopplers, its start priors,
+// `prior` on its blocks when given, its links to next) is linearised at the
+// current states, and the Schur complement on next's blocks is the returned
+// prior. nullptr when no factor links the two (a chain break) or the
+// information is not finite. The window calls it as its oldest epoch
+// leaves; segmented fgo along each segment's output epochs.
+std::unique_ptr<MarginalPrior> Marginalize(const GraphCore& core, const MarginalPrior* prior, Node* oldest,
+                                           Node* next) {
+  std::unique_ptr<MarginalPrior> out;
+  ceres::Problem problem(ProblemOptions());
+  if (prior != nullptr) GraphCore::AddMarginalPrior(&problem, *prior);
+  core.AddNodeFactors(&problem, oldest);
+  core.AddStartPriors(&problem, oldest);
+  core.AddLinkFactors(&problem, oldest, next);
+  // Columns: the oldest node's blocks (marginalised), then the blocks of
+  // the next node that these factors touch (kept). A block no factor
+  // touches (velocity without Doppler or motion) carries no information.
+  std::vector<double*> oldest_blocks, all;
+  std::vector<int> oldest_sizes;
+  core.Blocks(oldest, &oldest_blocks, &oldest_sizes);
+  int n_marg = 0;
+  for (size_t k = 0; k < oldest_blocks.size(); ++k) {
+    if (!problem.HasParameterBlock(oldest_blocks[k])) continue;
+    all.push_back(oldest_blocks[k]);
+    n_marg += oldest_sizes[k];
+  }
+  std::vector<double*> next_blocks, kept_blocks;
+  std::vector<int> next_sizes, kept_sizes;
+  core.Blocks(next, &next_blocks, &next_sizes);
+  int n_kept = 0;
+  for (size_t k = 0; k < next_blocks.size(); ++k) {
+    if (!problem.HasParameterBlock(next_blocks[k])) continue;
+    kept_blocks.push_back(next_blocks[k]);
+    kept_sizes.push_back(next_sizes[k]);
+    all.push_back(next_blocks[k]);
+    n_kept += next_sizes[k];
+  }
+  Eigen::MatrixXd j;
+  Eigen::VectorXd r;
+  if (n_kept > 0 && n_marg > 0 && EvaluateDense(&problem, all, &j, &r)) {
+    const Eigen::MatrixXd h = j.transpose() * j;
+    const Eigen::VectorXd b = j.transpose() * r;
+    const Eigen::MatrixXd hmm = h.topLeftCorner(n_marg, n_marg);
+    const Eigen::MatrixXd hkm = h.bottomLeftCorner(n_kept, n_marg);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(hmm);
+    // Regularised inverse of H_mm: the marginalised states are observable
+    // by construction; the tiny ridge keeps a degenerate epoch finite.
+    const Eigen::MatrixXd hmm_inv =
+        ldlt.info() == Eigen::Success
+            ? Eigen::MatrixXd(ldlt.solve(Eigen::MatrixXd::Identity(n_marg, n_marg)))
+            : Eigen::MatrixXd((hmm + 1e-9 * Eigen::MatrixXd::Identity(n_marg, n_marg))
+                                  .ldlt()
+                                  .solve(Eigen::MatrixXd::Identity(n_marg, n_marg)));
+    const Eigen::MatrixXd h_star = h.bottomRightCorner(n_kept, n_kept) - hkm * hmm_inv * hkm.transpose();
+    const Eigen::VectorXd b_star = b.tail(n_kept) - hkm * (hmm_inv * b.head(n_marg));
+    Eigen::VectorXd x0(n_kept);
+    int o = 0;
+    for (size_t k = 0; k < kept_blocks.size(); ++k) {
+      for (int q = 0; q < kept_sizes[k]; ++q) x0[o++] = kept_blocks[k][q];
+    }
+    std::unique_ptr<MarginalPriorFactor> f(MarginalPriorFactor::FromInformation(kept_sizes, h_star, b_star, x0));
+    if (f && h_star.allFinite() && b_star.allFinite()) {
+      out = std::make_unique<MarginalPrior>();
+      out->blocks = kept_blocks;
+      out->sizes = kept_sizes;
+      out->s = f->sqrt_information();
+      out->r0 = f->r0();
+      out->x0 = x0;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 WindowSolver::WindowSolver(const GraphOptions& options, const NavData& nav, const MeasurementOptions& mopt)
@@ -736,70 +810,7 @@ void WindowSolver::RemoveOldest(std::vector<GraphEpochSolution>* out) {
   if (window_.size() >= 2) {
     Node* next = window_[1].get();
     std::unique_ptr<MarginalPrior> prior;
-    if (core_.options().marginalize) {
-      ceres::Problem problem(ProblemOptions());
-      if (prior_) GraphCore::AddMarginalPrior(&problem, *prior_);
-      core_.AddNodeFactors(&problem, oldest);
-      core_.AddStartPriors(&problem, oldest);
-      core_.AddLinkFactors(&problem, oldest, next);
-      // Columns: the oldest node's blocks (marginalised), then the blocks of
-      // the next node that these factors touch (kept). A block no factor
-      // touches (velocity without Doppler or motion) carries no information.
-      std::vector<double*> oldest_blocks, all;
-      std::vector<int> oldest_sizes;
-      core_.Blocks(oldest, &oldest_blocks, &oldest_sizes);
-      int n_marg = 0;
-      for (size_t k = 0; k < oldest_blocks.size(); ++k) {
-        if (!problem.HasParameterBlock(oldest_blocks[k])) continue;
-        all.push_back(oldest_blocks[k]);
-        n_marg += oldest_sizes[k];
-      }
-      std::vector<double*> next_blocks, kept_blocks;
-      std::vector<int> next_sizes, kept_sizes;
-      core_.Blocks(next, &next_blocks, &next_sizes);
-      int n_kept = 0;
-      for (size_t k = 0; k < next_blocks.size(); ++k) {
-        if (!problem.HasParameterBlock(next_blocks[k])) continue;
-        kept_blocks.push_back(next_blocks[k]);
-        kept_sizes.push_back(next_sizes[k]);
-        all.push_back(next_blocks[k]);
-        n_kept += next_sizes[k];
-      }
-      Eigen::MatrixXd j;
-      Eigen::VectorXd r;
-      if (n_kept > 0 && n_marg > 0 && EvaluateDense(&problem, all, &j, &r)) {
-        const Eigen::MatrixXd h = j.transpose() * j;
-        const Eigen::VectorXd b = j.transpose() * r;
-        const Eigen::MatrixXd hmm = h.topLeftCorner(n_marg, n_marg);
-        const Eigen::MatrixXd hkm = h.bottomLeftCorner(n_kept, n_marg);
-        const Eigen::LDLT<Eigen::MatrixXd> ldlt(hmm);
-        // Regularised inverse of H_mm: the marginalised states are observable
-        // by construction; the tiny ridge keeps a degenerate epoch finite.
-        const Eigen::MatrixXd hmm_inv =
-            ldlt.info() == Eigen::Success
-                ? Eigen::MatrixXd(ldlt.solve(Eigen::MatrixXd::Identity(n_marg, n_marg)))
-                : Eigen::MatrixXd((hmm + 1e-9 * Eigen::MatrixXd::Identity(n_marg, n_marg))
-                                      .ldlt()
-                                      .solve(Eigen::MatrixXd::Identity(n_marg, n_marg)));
-        const Eigen::MatrixXd h_star = h.bottomRightCorner(n_kept, n_kept) - hkm * hmm_inv * hkm.transpose();
-        const Eigen::VectorXd b_star = b.tail(n_kept) - hkm * (hmm_inv * b.head(n_marg));
-        Eigen::VectorXd x0(n_kept);
-        int o = 0;
-        for (size_t k = 0; k < kept_blocks.size(); ++k) {
-          for (int q = 0; q < kept_sizes[k]; ++q) x0[o++] = kept_blocks[k][q];
-        }
-        std::unique_ptr<MarginalPriorFactor> f(
-            MarginalPriorFactor::FromInformation(kept_sizes, h_star, b_star, x0));
-        if (f && h_star.allFinite() && b_star.allFinite()) {
-          prior = std::make_unique<MarginalPrior>();
-          prior->blocks = kept_blocks;
-          prior->sizes = kept_sizes;
-          prior->s = f->sqrt_information();
-          prior->r0 = f->r0();
-          prior->x0 = x0;
-        }
-      }
-    }
+    if (core_.options().marginalize) prior = Marginalize(core_, prior_.get(), oldest, next);
     if (!prior) {
       // Dropping the old state: the next node restarts with the start priors.
       next->start = true;
@@ -862,70 +873,155 @@ std::vector<GraphEpochSolution> WindowSolver::Flush() {
 }
 
 BatchSolver::BatchSolver(const GraphOptions& options, const NavData& nav, const MeasurementOptions& mopt)
-    : options_(options), nav_(&nav), mopt_(mopt) {}
+    : options_(options), nav_(&nav), mopt_(mopt), core_(options, nav, mopt), window_([&options] {
+        GraphOptions w = options;
+        w.smoothed_output = false;
+        return w;
+      }(), nav, mopt) {
+  window_.set_archive(true);
+}
 
-std::vector<GraphEpochSolution> BatchSolver::Solve(const std::vector<MeasurementSet>& sets,
-                                                   const std::vector<EpochSolution>& snapshots,
-                                                   TdcpStats* tdcp_stats) const {
-  // Initialisation: a real-time window pass, keeping every node.
-  GraphOptions wopt = options_;
-  wopt.smoothed_output = false;
-  WindowSolver window(wopt, *nav_, mopt_);
-  window.set_archive(true);
-  std::vector<GraphEpochSolution> out(sets.size());
-  std::vector<int> node_of(sets.size(), -1);
-  ProgressBar init_bar("fgo init", "epochs", options_.progress);
-  for (size_t i = 0; i < sets.size(); ++i) {
-    const int before = window.NumNodes();
-    std::vector<GraphEpochSolution> r = window.AddEpoch(sets[i], snapshots[i]);
-    if (!r.empty()) out[i] = std::move(r.back());
-    if (window.NumNodes() > before) node_of[i] = window.NumNodes() - 1;
-    init_bar.Update(static_cast<int64_t>(i + 1), static_cast<int64_t>(sets.size()));
+BatchSolver::~BatchSolver() = default;
+
+void BatchSolver::TakeArchive() {
+  std::vector<std::unique_ptr<Node>>* archive = window_.archive();
+  for (auto& n : *archive) nodes_.push_back(std::move(n));
+  archive->clear();
+}
+
+std::vector<GraphEpochSolution> BatchSolver::AddEpoch(const MeasurementSet& set, const EpochSolution& snapshot) {
+  // Initialisation: the real-time window pass, keeping every node.
+  const int before = window_.NumNodes();
+  std::vector<GraphEpochSolution> r = window_.AddEpoch(set, snapshot);
+  Pending p;
+  p.has_node = window_.NumNodes() > before;
+  if (!p.has_node && !r.empty()) p.unsolved = std::move(r.back());
+  pending_.push_back(std::move(p));
+  TakeArchive();
+  std::vector<GraphEpochSolution> out;
+  const size_t n = static_cast<size_t>(options_.fgo_segment_epochs);
+  if (n == 0) return out;  // one batch: everything at Finish
+  const size_t m = static_cast<size_t>(options_.fgo_segment_overlap_epochs);
+  // The segment and the node after its output (the next segment's first,
+  // onto which the output is marginalised).
+  if (nodes_.size() >= n + std::max<size_t>(m, 1)) {
+    SolveSegment(n + m, false);
+    Release(n, true, &out);
+  } else {
+    Release(0, false, &out);  // the epochs without a node before the first held one
   }
-  init_bar.Finish();
-  window.ArchiveWindow();
-  if (tdcp_stats != nullptr) *tdcp_stats = window.tdcp_stats();
-  std::vector<std::unique_ptr<Node>>& nodes = *window.archive();
-  if (nodes.empty()) return out;
-  GraphCore core(options_, *nav_, mopt_);
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    nodes[i]->start = !nodes[i]->linked;
-    if (nodes[i]->start) nodes[i]->start_drift = nodes[i]->drift[0];
+  return out;
+}
+
+std::vector<GraphEpochSolution> BatchSolver::Finish() {
+  window_.ArchiveWindow();
+  TakeArchive();
+  std::vector<GraphEpochSolution> out;
+  if (!nodes_.empty()) SolveSegment(nodes_.size(), true);
+  Release(nodes_.size(), false, &out);
+  prior_.reset();
+  joined_ = false;
+  return out;
+}
+
+void BatchSolver::SolveSegment(size_t count, bool progress) {
+  count = std::min(count, nodes_.size());
+  for (size_t i = 0; i < count; ++i) {
+    if (i == 0 && joined_) continue;  // the join decided (Release)
+    nodes_[i]->start = !nodes_[i]->linked;
+    if (nodes_[i]->start) nodes_[i]->start_drift = nodes_[i]->drift[0];
   }
   int iterations = 0;
   bool ok = false;
-  ProgressBar solve_bar("fgo solve", "iterations", options_.progress);
-  IterationProgress progress(&solve_bar);
+  // The iterations bar at Finish only: during the epoch loop the solve's own bar is drawn.
+  ProgressOptions bar_options = options_.progress;
+  if (!progress) bar_options.mode = ProgressMode::kOff;
+  ProgressBar solve_bar("fgo solve", "iterations", bar_options);
+  IterationProgress bar_callback(&solve_bar);
   for (int pass = 0; pass <= options_.max_relinearizations; ++pass) {
     ceres::Problem problem(ProblemOptions());
-    for (size_t i = 0; i < nodes.size(); ++i) {
-      core.AddNodeFactors(&problem, nodes[i].get());
-      if (nodes[i]->linked) core.AddLinkFactors(&problem, nodes[i - 1].get(), nodes[i].get());
-      else core.AddStartPriors(&problem, nodes[i].get());
+    if (prior_) GraphCore::AddMarginalPrior(&problem, *prior_);
+    for (size_t i = 0; i < count; ++i) {
+      core_.AddNodeFactors(&problem, nodes_[i].get());
+      // The first node's link to the epoch before it is in the prior.
+      if (i > 0 && nodes_[i]->linked) core_.AddLinkFactors(&problem, nodes_[i - 1].get(), nodes_[i].get());
+      else core_.AddStartPriors(&problem, nodes_[i].get());
     }
     ceres::Solver::Summary summary;
     ceres::Solver::Options solver_options = SolverOptions(options_, true);
-    if (solve_bar.drawing()) solver_options.callbacks.push_back(&progress);
+    if (solve_bar.drawing()) solver_options.callbacks.push_back(&bar_callback);
     ceres::Solve(solver_options, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
     ok = summary.IsSolutionUsable();
     bool moved = false;
-    for (size_t i = 0; i < nodes.size(); ++i) {
-      const Eigen::Vector3d p(nodes[i]->pos[0], nodes[i]->pos[1], nodes[i]->pos[2]);
-      if ((p - nodes[i]->lin_m).norm() > options_.relinearize_m) {
-        core.Prepare(nodes[i].get(), nodes[i]->linked ? nodes[i - 1].get() : nullptr);
+    for (size_t i = 0; i < count; ++i) {
+      Node* node = nodes_[i].get();
+      const Eigen::Vector3d p(node->pos[0], node->pos[1], node->pos[2]);
+      if ((p - node->lin_m).norm() > options_.relinearize_m) {
+        const Node* prev = !node->linked ? nullptr : i > 0 ? nodes_[i - 1].get() : &before_;
+        core_.Prepare(node, prev);
         moved = true;
       }
     }
     if (!moved) break;
   }
-  for (size_t i = 0; i < sets.size(); ++i) {
-    if (node_of[i] < 0) continue;
-    Node* n = nodes[node_of[i]].get();
-    n->iterations = iterations;
-    n->solver_ok = ok;
-    out[i] = core.Report(*n);
+  for (size_t i = 0; i < count; ++i) {
+    nodes_[i]->iterations = iterations;
+    nodes_[i]->solver_ok = ok;
   }
+  ++segments_;
+}
+
+void BatchSolver::Release(size_t node_count, bool marginalize, std::vector<GraphEpochSolution>* out) {
+  size_t released = 0;
+  while (!pending_.empty()) {
+    if (!pending_.front().has_node) {
+      out->push_back(std::move(pending_.front().unsolved));
+      pending_.pop_front();
+      continue;
+    }
+    if (released == node_count) break;
+    Node* node = nodes_.front().get();
+    out->push_back(core_.Report(*node));
+    if (marginalize && nodes_.size() >= 2) {
+      // Everything up to this node, linearised at the segment's solution,
+      // onto the next node (docs/factor_graph.md, "Segmented fgo").
+      Node* next = nodes_[1].get();
+      prior_ = Marginalize(core_, prior_.get(), node, next);
+      if (!prior_ && next->linked) {
+        // As the window does when it cannot marginalise: the next node restarts.
+        next->start = true;
+        next->start_drift = next->drift[0];
+      }
+    } else {
+      prior_.reset();
+    }
+    before_.has_clock = node->has_clock;
+    nodes_.pop_front();
+    pending_.pop_front();
+    ++released;
+  }
+  if (released > 0 && !nodes_.empty()) {
+    // The next segment's first node: the prior, or (a chain break, or no
+    // prior) the start priors; no prior across a break.
+    Node* front = nodes_.front().get();
+    joined_ = true;
+    if (!front->linked) front->start = true;
+    else front->start = prior_ == nullptr;
+  }
+}
+
+std::vector<GraphEpochSolution> BatchSolver::Solve(const std::vector<MeasurementSet>& sets,
+                                                   const std::vector<EpochSolution>& snapshots,
+                                                   TdcpStats* tdcp_stats) const {
+  BatchSolver batch(options_, *nav_, mopt_);
+  std::vector<GraphEpochSolution> out;
+  out.reserve(sets.size());
+  for (size_t i = 0; i < sets.size(); ++i) {
+    for (GraphEpochSolution& s : batch.AddEpoch(sets[i], snapshots[i])) out.push_back(std::move(s));
+  }
+  for (GraphEpochSolution& s : batch.Finish()) out.push_back(std::move(s));
+  if (tdcp_stats != nullptr) *tdcp_stats = batch.tdcp_stats();
   return out;
 }
 

@@ -6,7 +6,8 @@
 //                 epoch k uses data up to k) or smoothed (each epoch reported
 //                 when it leaves the window).
 //   BatchSolver   one graph over the whole log (fgo), initialised by a
-//                 real-time window pass.
+//                 real-time window pass; or overlapping segments of it
+//                 joined at marginal priors (--fgo_segment_epochs).
 // States per epoch: position (ECEF), velocity (ECEF), one clock per clock
 // group observed (or carried by the clock model), one common clock drift.
 // Factors: pseudorange, Doppler, motion, clock, clock drift, priors.
@@ -180,6 +181,8 @@ class WindowSolver {
   void ArchiveWindow();
   // Nodes that entered the graph so far (archived + in the window).
   int NumNodes() const { return nodes_added_; }
+  // Nodes in the window now.
+  int size() const { return static_cast<int>(window_.size()); }
   const TdcpStats& tdcp_stats() const { return tdcp_stats_; }
 
  private:
@@ -196,20 +199,62 @@ class WindowSolver {
   std::vector<std::unique_ptr<graph_internal::Node>> archived_;
 };
 
+// fgo: a graph over the log, initialised by a real-time window pass (a
+// WindowSolver that keeps its nodes). fgo_segment_epochs = 0: one problem
+// over the whole log, solved by Finish. N = fgo_segment_epochs > 0 with
+// overlap M (docs/factor_graph.md, "Segmented fgo"): when N + M nodes (at
+// least N + 1) have left the window pass, the segment of the first N + M is
+// solved with, on its first node, the marginal prior of everything before
+// it; its first N epochs are returned, marginalised one by one onto the
+// node after them (the next segment's first), and dropped.
 class BatchSolver {
  public:
   BatchSolver(const GraphOptions& options, const NavData& nav, const MeasurementOptions& measurement_options);
-  // One solution per input epoch, in order. sets and snapshots have the same
-  // size. tdcp_stats (optional) receives the carrier-phase statistics.
+  ~BatchSolver();
+  // Adds one epoch (as WindowSolver::AddEpoch) and returns the estimates that
+  // became final, in epoch order: none with fgo_segment_epochs = 0; with
+  // segments, a solved segment's output epochs and the epochs before them
+  // that did not enter the graph (no initial fix).
+  std::vector<GraphEpochSolution> AddEpoch(const MeasurementSet& set, const EpochSolution& snapshot);
+  // Solves what is held (the whole log, or the last segment) and returns it.
+  std::vector<GraphEpochSolution> Finish();
+  // The whole log at once: AddEpoch for each, then Finish. One solution per
+  // input epoch, in order. sets and snapshots have the same size.
+  // tdcp_stats (optional) receives the carrier-phase statistics.
   std::vector<GraphEpochSolution> Solve(const std::vector<MeasurementSet>& sets,
                                         const std::vector<EpochSolution>& snapshots,
                                         TdcpStats* tdcp_stats = nullptr) const;
   const GraphOptions& options() const { return options_; }
+  const TdcpStats& tdcp_stats() const { return window_.tdcp_stats(); }
+  // Measurement sets held now: the nodes waiting for their segment and those
+  // of the window pass. With segments at most N + max(M, 1) + window_epochs.
+  int HeldSets() const { return static_cast<int>(nodes_.size()) + window_.size(); }
+  int SegmentsSolved() const { return segments_; }
 
  private:
+  // An epoch not yet returned: a node of nodes_ (in order), or the solution
+  // of an epoch that did not enter the graph.
+  struct Pending {
+    bool has_node = false;
+    GraphEpochSolution unsolved;
+  };
+  void TakeArchive();                   // the nodes that left the window pass into nodes_
+  void SolveSegment(size_t count, bool progress);  // nodes_[0, count), the prior on the first
+  // Returns the pending epochs up to the node_count-th node (marginalising
+  // each onto the next when `marginalize`), and the unsolved ones after them.
+  void Release(size_t node_count, bool marginalize, std::vector<GraphEpochSolution>* out);
+
   GraphOptions options_;
   const NavData* nav_;
   MeasurementOptions mopt_;
+  graph_internal::GraphCore core_;
+  WindowSolver window_;  // the real-time initialisation pass
+  std::deque<Pending> pending_;
+  std::deque<std::unique_ptr<graph_internal::Node>> nodes_;
+  std::unique_ptr<graph_internal::MarginalPrior> prior_;  // on nodes_.front() after a segment's output
+  graph_internal::Node before_;  // has_clock of the node before nodes_.front() (the clocks Prepare carries)
+  bool joined_ = false;          // nodes_.front() follows released epochs: its start is the join's
+  int segments_ = 0;
 };
 
 }  // namespace skygraph

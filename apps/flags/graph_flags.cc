@@ -69,6 +69,14 @@ const FlagGroup<GraphOptions>& GraphFlags() {
                 &G::clock_jump_m),
           Field("max_coast_s", "graph modes: epochs without pseudoranges stay usable this long, s", &G::max_coast_s),
           Field("max_solver_iterations", "graph modes: Ceres iterations per solve", &G::max_solver_iterations),
+          Field("fgo_segment_epochs",
+                "fgo modes: solve in segments of this many output epochs joined at marginal priors, holding one "
+                "segment in memory (0: one batch over the whole log)",
+                &G::fgo_segment_epochs),
+          Field("fgo_segment_overlap_epochs",
+                "fgo modes with segments: epochs after a segment's output solved with it (their estimates come "
+                "from the next segment); less than --fgo_segment_epochs",
+                &G::fgo_segment_overlap_epochs),
       });
   return group;
 }

@@ -128,6 +128,13 @@ TEST(FlagGroup, ErrorsNameTheFlagAndItsText) {
   EXPECT_EQ(MeasurementOptionsFromFlags().message(), "--systems=G,X: unknown system 'X' (G R E C J)");
   Set("window_epochs", "0");  // the module's own Validate()
   EXPECT_EQ(GraphOptionsFromFlags().message(), "graph: window_epochs must be at least 1");
+  Set("window_epochs", "10");
+  Set("fgo_segment_epochs", "30");
+  Set("fgo_segment_overlap_epochs", "30");
+  EXPECT_EQ(GraphOptionsFromFlags().message(),
+            "graph: fgo_segment_overlap_epochs (30) must be less than fgo_segment_epochs (30)");
+  Set("fgo_segment_epochs", "-5");
+  EXPECT_EQ(GraphOptionsFromFlags().message(), "graph: fgo_segment_epochs must be >= 0 (0: one batch)");
   Set("max_range_m", "nan");
   EXPECT_EQ(DetectorOptionsFromFlags().message(), "--max_range_m=nan: expected a finite number");
   Set("nlos_method", "oracle");

@@ -153,6 +153,12 @@ TEST(Programs, UsageErrorsExitTwo) {
   const Result bad_number = Exec("skygraph_solve", "--log=" + Log() + " --max_epochs=ten");
   EXPECT_EQ(bad_number.status, 2);
   EXPECT_NE(bad_number.err.find("max_epochs"), std::string::npos) << bad_number.err;
+  const Result bad_segment =
+      Exec("skygraph_solve", "--log=" + Log() + " " + out + " --modes=fgo --fgo_segment_epochs=20 --fgo_segment_overlap_epochs=20");
+  EXPECT_EQ(bad_segment.status, 2);
+  EXPECT_NE(bad_segment.err.find("fgo_segment_overlap_epochs (20) must be less than fgo_segment_epochs (20)"),
+            std::string::npos)
+      << bad_segment.err;
   const Result bad_choice = Exec("skygraph_detect", "--input=" + Log() + " " + out + " --weighting=huber");
   EXPECT_EQ(bad_choice.status, 2);
   EXPECT_NE(bad_choice.err.find("--weighting=huber: expected paper, rtklib or equal"), std::string::npos)

@@ -1,7 +1,9 @@
 // Solver tests on synthetic logs (test/factors/synthetic_drive.h): the
 // window with one epoch and no dynamics is wls_esf, marginalisation matches
 // the batch, NLOS drop/inflate, coasting through snapshot failures.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -295,11 +297,210 @@ TEST(WindowSolver, MotionAutoFindsTheStop) {
   EXPECT_LT(sq_auto, sq_cv);
 }
 
+// Segmented fgo (--fgo_segment_epochs): the estimates of a BatchSolver fed
+// epoch by epoch, with the largest number of sets it held.
+struct Streamed {
+  std::vector<GraphEpochSolution> out;
+  int returned_before_finish = 0;
+  int max_held = 0;
+  int segments = 0;
+};
+
+Streamed RunBatch(const GraphOptions& o, const Log& log) {
+  const NavData nav;
+  BatchSolver b(o, nav, testing::VacuumOptions());
+  Streamed r;
+  for (size_t i = 0; i < log.sets.size(); ++i) {
+    for (auto& s : b.AddEpoch(log.sets[i], log.snapshots[i])) r.out.push_back(s);
+    r.max_held = std::max(r.max_held, b.HeldSets());
+  }
+  r.returned_before_finish = static_cast<int>(r.out.size());
+  for (auto& s : b.Finish()) r.out.push_back(s);
+  r.segments = b.SegmentsSolved();
+  return r;
+}
+
+GraphOptions Segments(int n, int m) {
+  GraphOptions o;
+  o.fgo_segment_epochs = n;
+  o.fgo_segment_overlap_epochs = m;
+  return o;
+}
+
+// Max and RMS over the epochs of the 3D distance between two runs' positions.
+void PositionDifference(const std::vector<GraphEpochSolution>& a, const std::vector<GraphEpochSolution>& b,
+                        double* max_m, double* rms_m) {
+  ASSERT_EQ(a.size(), b.size());
+  double sq = 0.0;
+  *max_m = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].sol.time - b[i].sol.time, 0.0) << i;
+    ASSERT_EQ(a[i].sol.usable, b[i].sol.usable) << i;
+    const double d = (a[i].sol.pos_ecef_m - b[i].sol.pos_ecef_m).norm();
+    *max_m = std::max(*max_m, d);
+    sq += d * d;
+  }
+  *rms_m = std::sqrt(sq / a.size());
+}
+
+TEST(BatchSolver, OneSegmentLongerThanTheLogIsTheBatch) {
+  const Log log = MakeLog(120, 5);
+  const NavData nav;
+  const auto batch = BatchSolver(GraphOptions(), nav, testing::VacuumOptions()).Solve(log.sets, log.snapshots);
+  const Streamed seg = RunBatch(Segments(1000, 60), log);
+  EXPECT_EQ(seg.segments, 1);
+  // Before Finish: only the first epochs without a node (no snapshot fix to start from).
+  EXPECT_LE(seg.returned_before_finish, 2);
+  for (int i = 0; i < seg.returned_before_finish; ++i) EXPECT_FALSE(seg.out[i].sol.usable) << i;
+  ASSERT_EQ(seg.out.size(), batch.size());
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const GraphEpochSolution &a = batch[i], &b = seg.out[i];
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(a.sol.pos_ecef_m[k], b.sol.pos_ecef_m[k]) << i;
+      EXPECT_EQ(a.vel_ecef_mps[k], b.vel_ecef_mps[k]) << i;
+    }
+    for (int g = 0; g < kNumClockGroups; ++g) EXPECT_EQ(a.sol.clock_m[g], b.sol.clock_m[g]) << i;
+    EXPECT_EQ(a.clock_drift_mps, b.clock_drift_mps) << i;
+    EXPECT_EQ(a.sol.cov_ecef_m2, b.sol.cov_ecef_m2) << i;
+    EXPECT_EQ(a.sol.iterations, b.sol.iterations) << i;
+    EXPECT_EQ(a.sol.status, b.sol.status) << i;
+  }
+}
+
+TEST(BatchSolver, SegmentsJoinedAtMarginalPriorsMatchTheBatch) {
+  // 400 epochs, segments of 100 output epochs with 30 of overlap: 3 solved
+  // as the epochs come, the 4th at Finish. Without a robust loss both
+  // problems converge (2 iterations), so the difference is the
+  // segmentation's own: the epochs at a segment's end see M epochs of the
+  // future instead of the whole log. It falls with the overlap.
+  const Log log = MakeLog(400, 21);
+  const NavData nav;
+  const GraphOptions o = NoRobust();
+  const auto batch = BatchSolver(o, nav, testing::VacuumOptions()).Solve(log.sets, log.snapshots);
+  GraphOptions os = o;
+  os.fgo_segment_epochs = 100;
+  os.fgo_segment_overlap_epochs = 30;
+  const Streamed seg = RunBatch(os, log);
+  EXPECT_EQ(seg.segments, 4);
+  EXPECT_GE(seg.returned_before_finish, 300);
+  double max_m = 0, rms_m = 0;
+  PositionDifference(batch, seg.out, &max_m, &rms_m);
+  os.fgo_segment_overlap_epochs = 90;
+  double max90_m = 0, rms90_m = 0;
+  PositionDifference(batch, RunBatch(os, log).out, &max90_m, &rms90_m);
+  std::printf("no robust loss, segments 100+30 vs one batch over 400 epochs: max %.4f m, RMS %.4f m (100+90: max "
+              "%.5f m); RMS to truth %.4f vs %.4f m\n",
+              max_m, rms_m, max90_m, Rms3d(seg.out, log), Rms3d(batch, log));
+  EXPECT_LT(max_m, 0.05);
+  EXPECT_LT(rms_m, 0.01);
+  EXPECT_LT(max90_m, 0.001);
+  for (const auto& s : seg.out) EXPECT_TRUE(s.sol.usable) << s.sol.status;
+
+  // The defaults (Cauchy loss, 10 iterations a pass): neither problem
+  // converges fully, so the two differ more, the segments no worse to the truth.
+  const auto batch_cauchy = BatchSolver(GraphOptions(), nav, testing::VacuumOptions()).Solve(log.sets, log.snapshots);
+  const Streamed seg_cauchy = RunBatch(Segments(100, 30), log);
+  PositionDifference(batch_cauchy, seg_cauchy.out, &max_m, &rms_m);
+  const double rms_batch = Rms3d(batch_cauchy, log), rms_seg = Rms3d(seg_cauchy.out, log);
+  std::printf("defaults, segments 100+30 vs one batch: max %.4f m, RMS %.4f m; RMS to truth %.4f vs %.4f m\n", max_m,
+              rms_m, rms_seg, rms_batch);
+  EXPECT_LT(max_m, 0.2);
+  EXPECT_LT(rms_m, 0.06);
+  EXPECT_LT(rms_seg, 1.01 * rms_batch);
+}
+
+TEST(BatchSolver, SegmentsWithoutOverlapJoinAtThePriorAlone) {
+  // M = 0: a segment's first epoch has the past only through the prior. It
+  // matches the batch; a batch over that segment's epochs alone (no prior)
+  // does not. A segment's last epoch has no future: the largest differences.
+  const Log log = MakeLog(400, 21);
+  const NavData nav;
+  const GraphOptions o = NoRobust();
+  const auto batch = BatchSolver(o, nav, testing::VacuumOptions()).Solve(log.sets, log.snapshots);
+  GraphOptions os = o;
+  os.fgo_segment_epochs = 100;
+  os.fgo_segment_overlap_epochs = 0;
+  const Streamed seg = RunBatch(os, log);
+  EXPECT_EQ(seg.segments, 4);
+  double max_m = 0, rms_m = 0;
+  PositionDifference(batch, seg.out, &max_m, &rms_m);
+  double max_start_m = 0.0, max_end_m = 0.0;
+  for (int k : {100, 200, 300}) {
+    max_start_m = std::max(max_start_m, (batch[k].sol.pos_ecef_m - seg.out[k].sol.pos_ecef_m).norm());
+    max_end_m = std::max(max_end_m, (batch[k - 1].sol.pos_ecef_m - seg.out[k - 1].sol.pos_ecef_m).norm());
+  }
+  const std::vector<MeasurementSet> sets(log.sets.begin() + 200, log.sets.begin() + 300);
+  const std::vector<EpochSolution> snapshots(log.snapshots.begin() + 200, log.snapshots.begin() + 300);
+  const auto alone = BatchSolver(o, nav, testing::VacuumOptions()).Solve(sets, snapshots);
+  const double alone_start_m = (alone.front().sol.pos_ecef_m - batch[200].sol.pos_ecef_m).norm();
+  std::printf("no robust loss, segments 100+0 vs one batch: max %.4f m, RMS %.4f m; at the segments' first epochs "
+              "%.5f m (epoch 200 without the prior %.4f m), last %.4f m\n",
+              max_m, rms_m, max_start_m, alone_start_m, max_end_m);
+  EXPECT_LT(max_start_m, 0.002);
+  EXPECT_GT(alone_start_m, 0.05);
+  EXPECT_LT(max_m, 1.0);
+  EXPECT_LT(rms_m, 0.15);
+  EXPECT_LT(Rms3d(seg.out, log), 1.1 * Rms3d(batch, log));
+}
+
+TEST(BatchSolver, SegmentsHoldOneSegmentAndReturnEpochsInOrder) {
+  const Log log = MakeLog(300, 4);
+  GraphOptions o = Segments(50, 20);
+  const Streamed seg = RunBatch(o, log);
+  ASSERT_EQ(seg.out.size(), log.sets.size());
+  for (size_t i = 0; i < seg.out.size(); ++i) EXPECT_EQ(seg.out[i].sol.time - log.sets[i].time, 0.0) << i;
+  // The segment (50 + 20) and the window pass's nodes (10); a batch holds the log.
+  std::printf("segments 50+20, window 10: at most %d sets held (one batch: %d)\n", seg.max_held,
+              RunBatch(GraphOptions(), log).max_held);
+  EXPECT_LE(seg.max_held, 50 + 20 + o.window_epochs);
+  EXPECT_EQ(RunBatch(GraphOptions(), log).max_held, 300);
+  EXPECT_EQ(seg.returned_before_finish, 250);
+}
+
+TEST(BatchSolver, NoPriorAcrossAChainBreak) {
+  // A 100 s gap (longer than max_link_dt_s) after epoch 130: a new graph
+  // segment inside the second fgo segment. Another after epoch 199, whose
+  // first 3 epochs have no measurements: not in the graph (no fix to start
+  // from), returned in order as unusable.
+  Log log = MakeLog(320, 8);
+  for (size_t k = 131; k < log.drive.size(); ++k) log.drive[k].set.time += 100.0;
+  for (size_t k = 200; k < log.drive.size(); ++k) log.drive[k].set.time += 100.0;
+  for (int k = 200; k < 203; ++k) log.drive[k].set.meas.clear();
+  Snapshots(&log);
+  const NavData nav;
+  const GraphOptions o = NoRobust();
+  const auto batch = BatchSolver(o, nav, testing::VacuumOptions()).Solve(log.sets, log.snapshots);
+  GraphOptions os = o;
+  os.fgo_segment_epochs = 100;
+  os.fgo_segment_overlap_epochs = 30;
+  const Streamed seg = RunBatch(os, log);
+  EXPECT_EQ(seg.segments, 4);
+  double max_m = 0, rms_m = 0;
+  PositionDifference(batch, seg.out, &max_m, &rms_m);
+  std::printf("no robust loss, segments 100+30 with chain breaks: max %.4f m, RMS %.4f m\n", max_m, rms_m);
+  EXPECT_LT(max_m, 0.05);
+  for (int k = 200; k < 203; ++k) EXPECT_FALSE(seg.out[k].sol.usable) << k;
+  for (int k : {130, 131, 199, 203}) EXPECT_TRUE(seg.out[k].sol.usable) << k << " " << seg.out[k].sol.status;
+}
+
 TEST(GraphOptions, DefaultIsValidAndChecksFields) {
   GraphOptions o;
   EXPECT_EQ(o.Validate(), "");
   o.window_epochs = 0;
   EXPECT_NE(o.Validate(), "");
+  o.window_epochs = 10;
+  o.fgo_segment_epochs = -1;
+  EXPECT_EQ(o.Validate(), "graph: fgo_segment_epochs must be >= 0 (0: one batch)");
+  o.fgo_segment_epochs = 100;
+  o.fgo_segment_overlap_epochs = 100;
+  EXPECT_EQ(o.Validate(), "graph: fgo_segment_overlap_epochs (100) must be less than fgo_segment_epochs (100)");
+  o.fgo_segment_overlap_epochs = -1;
+  EXPECT_EQ(o.Validate(), "graph: fgo_segment_overlap_epochs must be >= 0");
+  o.fgo_segment_overlap_epochs = 0;
+  EXPECT_EQ(o.Validate(), "");
+  o.fgo_segment_epochs = 0;
+  o.fgo_segment_overlap_epochs = 60;  // no segments: the overlap is not used
+  EXPECT_EQ(o.Validate(), "");
   RobustLoss loss;
   EXPECT_TRUE(ParseRobustLoss("huber", &loss));
   EXPECT_EQ(loss, RobustLoss::kHuber);
