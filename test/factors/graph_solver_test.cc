@@ -474,7 +474,7 @@ TEST(BatchSolver, NoPriorAcrossAChainBreak) {
   os.fgo_segment_epochs = 100;
   os.fgo_segment_overlap_epochs = 30;
   const Streamed seg = RunBatch(os, log);
-  EXPECT_EQ(seg.segments, 4);
+  EXPECT_EQ(seg.segments, 3);  // 317 nodes: 100, 100, then 117 at Finish
   double max_m = 0, rms_m = 0;
   PositionDifference(batch, seg.out, &max_m, &rms_m);
   std::printf("no robust loss, segments 100+30 with chain breaks: max %.4f m, RMS %.4f m\n", max_m, rms_m);
