@@ -18,8 +18,14 @@ build=${SANITIZE_BUILD:-build-asan}
 # Tests taking minutes under the sanitizers (a 1,760-epoch real drive
 # through the graph solvers, whole simulated experiments, RTKLIB runs on full
 # days, a 2 GiB file read through); their code paths are run by the fast
-# tests on shorter inputs.
+# tests on shorter inputs. The second line: the slowest of the 2026-12-17 CI
+# run under the sanitizers (79, 52, 40, 36, 35 and 23 s): a 30-minute log
+# solved twice, Chromium rendering, a 400-epoch batch solved three times,
+# whole experiments behind the report, a Monte-Carlo experiment; the same
+# code runs in the streaming readers' tests, Report.TableTwoEqualsSummaryJson,
+# the other BatchSolver.Segments* tests and MonteCarlo's smaller ones.
 SLOW_TESTS='GraphHkDrive|Experiment\.|RtklibParity|OpenSky|SimulatedScans\.BusesInTraffic|Determinism\.(Solve|Simulate)|Faults\.TwoGigabyteFileOfZeros'
+SLOW_TESTS+='|LongLog\.|Report\.(Chromium|TableThree|SelfContained)|BatchSolver\.SegmentsJoinedAtMarginalPriors|MonteCarlo\.FewScenes'
 exclude=(-E "$SLOW_TESTS")
 options=()
 for arg in "$@"; do
