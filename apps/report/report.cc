@@ -26,17 +26,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                 "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
 
-std::string Esc(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
+std::string Esc(const std::string& text) { return HtmlEscape(text); }
 
 std::string Fmt(const char* format, double v) {
   if (!std::isfinite(v)) return "-";
@@ -802,6 +792,22 @@ const char kCss[] =
     "pre.flags{font-size:12px;column-count:3;column-gap:24px;background:#f7f7f7;padding:8px;white-space:pre-wrap}";
 
 }  // namespace
+
+const char* PageCss() { return kCss; }
+
+std::string HtmlEscape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '&') out += "&amp;";
+    else if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+
+const char* PaletteColor(size_t k) { return kPalette[k % 10]; }
 
 std::string ReportOptions::Validate() const {
   if (skyplots < 0 || skyplots > 50) return "report: skyplots must be 0..50";

@@ -41,4 +41,12 @@ Result<std::string> RenderReport(const std::string& run_dir, const ReportOptions
 Status WriteReport(const std::string& run_dir, const ReportOptions& options, const std::string& out_path = "",
                    ReportCounts* counts = nullptr);
 
+// The pieces of the page that other self-contained pages share
+// (skygraph_sweep's report.html, docs/sweep.md): the style sheet (inlined in
+// <style>), text escaped for HTML (& < > "), and the colour of series k
+// (k mod 10 of a ten-colour palette).
+const char* PageCss();
+std::string HtmlEscape(const std::string& text);
+const char* PaletteColor(size_t k);
+
 }  // namespace skygraph::report

@@ -194,7 +194,12 @@ std::string RenderXyChart(const XyChart& c) {
          Num(ph) + "\" fill=\"" + c.shaded_color + "\"/>\n";
   }
   // Grid and ticks.
-  const std::vector<double> xt = NiceTicks(x0, x1, std::max(2, static_cast<int>(pw / 110)));
+  std::vector<double> xt;
+  if (c.x_categories.empty()) {
+    xt = NiceTicks(x0, x1, std::max(2, static_cast<int>(pw / 110)));
+  } else {
+    for (const auto& category : c.x_categories) xt.push_back(category.first);
+  }
   const std::vector<double> yt = NiceTicks(y0, y1, std::max(3, static_cast<int>(ph / 40)));
   for (const double t : xt) {
     o += "<line x1=\"" + Num(X(t)) + "\" y1=\"" + Num(top) + "\" x2=\"" + Num(X(t)) + "\" y2=\"" + Num(top + ph) +
@@ -224,10 +229,21 @@ std::string RenderXyChart(const XyChart& c) {
   for (const Series& s : c.series) {
     const std::string dash = s.dashed ? " stroke-dasharray=\"6,4\"" : "";
     if (s.style == Series::Style::kPoints) {
-      o += "<g fill=\"" + s.color + "\" fill-opacity=\"0.7\">\n";
+      std::snprintf(buf, sizeof(buf), "%g", s.opacity);
+      o += "<g" + (s.svg_class.empty() ? std::string() : " class=\"" + Esc(s.svg_class) + "\"") + " fill=\"" +
+           s.color + "\" fill-opacity=\"" + buf + "\">\n";
       for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
         if (!std::isfinite(s.y[i]) || !std::isfinite(s.x[i])) continue;
-        o += "<circle cx=\"" + Num(X(s.x[i])) + "\" cy=\"" + Num(Y(s.y[i])) + "\" r=\"" + Num(s.width) + "\"/>\n";
+        o += "<circle cx=\"" + Num(X(s.x[i])) + "\" cy=\"" + Num(Y(s.y[i])) + "\" r=\"" + Num(s.width) + "\"";
+        if (s.data_values) {
+          std::snprintf(buf, sizeof(buf), " data-x=\"%.6g\" data-y=\"%.6g\"", s.x[i], s.y[i]);
+          o += buf;
+        }
+        if (i < s.titles.size() && !s.titles[i].empty()) {
+          o += "><title>" + Esc(s.titles[i]) + "</title></circle>\n";
+        } else {
+          o += "/>\n";
+        }
       }
       o += "</g>\n";
       continue;
@@ -247,7 +263,7 @@ std::string RenderXyChart(const XyChart& c) {
     }
     std::snprintf(buf, sizeof(buf), "\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\"%s/>\n", s.color.c_str(),
                   s.width, dash.c_str());
-    o += "<path d=\"" + d + buf;
+    o += "<path" + (s.svg_class.empty() ? std::string() : " class=\"" + Esc(s.svg_class) + "\"") + " d=\"" + d + buf;
   }
   for (const Ellipse& e : c.ellipses) {
     double a, b, angle;
@@ -265,8 +281,9 @@ std::string RenderXyChart(const XyChart& c) {
   o += "<rect x=\"" + Num(left) + "\" y=\"" + Num(top) + "\" width=\"" + Num(pw) + "\" height=\"" + Num(ph) +
        "\" fill=\"none\" stroke=\"#444\"/>\n";
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
-  for (const double t : xt) {
-    o += "<text x=\"" + Num(X(t)) + "\" y=\"" + Num(top + ph + 17) + "\" text-anchor=\"middle\">" + TickText(t, xstep) +
+  for (size_t i = 0; i < xt.size(); ++i) {
+    const std::string label = c.x_categories.empty() ? TickText(xt[i], xstep) : Esc(c.x_categories[i].second);
+    o += "<text x=\"" + Num(X(xt[i])) + "\" y=\"" + Num(top + ph + 17) + "\" text-anchor=\"middle\">" + label +
          "</text>\n";
   }
   for (const auto& [py, text] : ylabels) {

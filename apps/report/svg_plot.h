@@ -21,6 +21,10 @@ struct Series {
   std::vector<double> x, y;  // NaN y breaks a line
   double width = 1.6;        // line width or point radius, px
   bool dashed = false;
+  double opacity = 0.7;      // points: fill opacity (light points behind: 0.25)
+  std::string svg_class{};   // class of the series' <g> (points) or <path> ("": none)
+  bool data_values = false;  // points: data-x / data-y with the values (%.6g), for a test or a script
+  std::vector<std::string> titles{};  // points: a tooltip per point ("" or absent: none)
 };
 
 struct Polygon {  // closed, unfilled, in data units
@@ -62,6 +66,9 @@ struct XyChart {
   std::vector<LegendEntry> extra_legend;           // e.g. polygon kinds
   std::optional<double> x_min, x_max, y_min, y_max;  // fixed limits (else from the data)
   bool equal_aspect = false;                       // 1 unit x = 1 unit y (maps, ENU)
+  // The x ticks at these positions with these labels instead of numbers at
+  // 1-2-5 steps: categories (a flag's names, evenly spaced at 0, 1, 2, ...).
+  std::vector<std::pair<double, std::string>> x_categories;
 };
 
 std::string RenderXyChart(const XyChart& chart);
