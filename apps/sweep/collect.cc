@@ -252,6 +252,36 @@ Ranking RankSettings(const SweepPlan& plan, const Collected& collected, RankMetr
   return ranking;
 }
 
+std::vector<FlagEffect> FlagEffects(const SweepPlan& plan, const Collected& collected, RankMetric metric) {
+  std::vector<std::pair<int, std::string>> groups;
+  for (const ResultRow& r : collected.rows) {
+    const std::pair<int, std::string> g(r.run->log, r.mode);
+    if (!r.mode.empty() && std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  std::vector<FlagEffect> effects;
+  for (const auto& [log, mode] : groups) {
+    for (size_t a = 0; a < plan.options.grid.size(); ++a) {
+      FlagEffect e;
+      e.log = log;
+      e.mode = mode;
+      e.axis = a;
+      for (const std::string& v : plan.options.grid[a].values) {
+        double sum = 0.0;
+        int n = 0;
+        for (const ResultRow& r : collected.rows) {
+          if (r.run->log != log || r.mode != mode || r.run->settings[a].second != v) continue;
+          const double x = MetricOf(r, metric);
+          if (std::isfinite(x)) sum += x, ++n;
+        }
+        e.mean.push_back(n > 0 ? sum / n : kNaN);
+        e.runs.push_back(n);
+      }
+      effects.push_back(e);
+    }
+  }
+  return effects;
+}
+
 Status WriteRanking(const SweepPlan& plan, const Collected& collected, const Ranking& ranking) {
   const std::string metric = RankMetricName(ranking.metric);
   std::vector<std::string> header = {"scope", "mode", "position", "settings"};
@@ -311,27 +341,14 @@ Status WriteRanking(const SweepPlan& plan, const Collected& collected, const Ran
   // Each swept flag: the metric's mean over the other settings, per value.
   if (plan.options.grid.size() >= 1) {
     txt += "\neffect of each swept flag: mean " + metric + " over the runs with that value (ok runs)\n";
-    std::vector<std::pair<int, std::string>> groups;
-    for (const ResultRow& r : collected.rows) {
-      const std::pair<int, std::string> g(r.run->log, r.mode);
-      if (!r.mode.empty() && std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
-    }
-    for (const auto& [log, mode] : groups) {
-      for (size_t a = 0; a < plan.options.grid.size(); ++a) {
-        const GridAxis& axis = plan.options.grid[a];
-        std::string cells;
-        for (const std::string& v : axis.values) {
-          double sum = 0.0;
-          int n = 0;
-          for (const ResultRow& r : collected.rows) {
-            if (r.run->log != log || r.mode != mode || r.run->settings[a].second != v) continue;
-            const double x = MetricOf(r, ranking.metric);
-            if (std::isfinite(x)) sum += x, ++n;
-          }
-          cells += "  " + v + ": " + (n > 0 ? Fixed(sum / n, 3) + " (" + std::to_string(n) + ")" : "-");
-        }
-        txt += "  " + plan.options.logs[log].name + " " + mode + " --" + axis.flag + cells + "\n";
+    for (const FlagEffect& e : FlagEffects(plan, collected, ranking.metric)) {
+      const GridAxis& axis = plan.options.grid[e.axis];
+      std::string cells;
+      for (size_t v = 0; v < axis.values.size(); ++v) {
+        cells += "  " + axis.values[v] + ": " +
+                 (e.runs[v] > 0 ? Fixed(e.mean[v], 3) + " (" + std::to_string(e.runs[v]) + ")" : "-");
       }
+      txt += "  " + plan.options.logs[e.log].name + " " + e.mode + " --" + axis.flag + cells + "\n";
     }
   }
   for (const std::string& w : collected.warnings) txt += "\nwarning: " + w + "\n";

@@ -68,6 +68,20 @@ struct Ranking {
 };
 Ranking RankSettings(const SweepPlan& plan, const Collected& collected, RankMetric metric);
 
+// The error against one swept flag on one log and mode: per value of the
+// flag (grid order), the metric's mean over the ok runs with that value (the
+// other flags at each of their values), and how many runs that mean is of.
+struct FlagEffect {
+  int log = 0;              // into plan.options.logs
+  std::string mode;
+  size_t axis = 0;          // into plan.options.grid
+  std::vector<double> mean;  // per value of the flag; NaN where no ok run has the metric
+  std::vector<int> runs;     // per value: the runs of the mean
+};
+// Per (log, mode) in order of first appearance in collected.rows, then per
+// grid axis. What ranking.txt prints and the sweep report plots.
+std::vector<FlagEffect> FlagEffects(const SweepPlan& plan, const Collected& collected, RankMetric metric);
+
 // OUT/ranking.csv: scope,mode,position,settings,<grid flags>,rank,<metric>,
 // availability,logs. OUT/ranking.txt: the same as tables, and per swept flag
 // the metric's mean over the other settings for each of its values.
