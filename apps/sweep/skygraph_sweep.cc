@@ -12,6 +12,7 @@
 #include "apps/sweep/process.h"
 #include "apps/sweep/runner.h"
 #include "apps/sweep/sweep_plan.h"
+#include "apps/sweep/sweep_report.h"
 #include "core/file_util.h"
 
 namespace skygraph::sweep {
@@ -35,6 +36,7 @@ struct SweepFlags {
   std::string solve_bin;   // the skygraph_solve to run ("": the one beside this program)
   std::string base_dir;    // working directory of every run ("": the current one)
   bool quiet = false;      // no ranking on stdout
+  bool report = true;      // every collect writes OUT/report.html (tables and charts of the ranking)
 };
 
 const flags::FlagGroup<SweepFlags>& SweepFlagGroup() {
@@ -50,7 +52,8 @@ const flags::FlagGroup<SweepFlags>& SweepFlagGroup() {
                 &SweepFlags::grid),
           Field("modes", "--modes of every run (empty: the log flag file's, the common flag files' or the default)",
                 &SweepFlags::modes),
-          Field("out", "the sweep's directory: runs/<id>/, runs.csv, results.csv, ranking.csv, ranking.txt",
+          Field("out",
+                "the sweep's directory: runs/<id>/, runs.csv, results.csv, ranking.csv, ranking.txt, report.html",
                 &SweepFlags::out),
           Field("engine", "local (our process pool), parallel (GNU parallel) or slurm (a job array)",
                 &SweepFlags::engine),
@@ -69,6 +72,9 @@ const flags::FlagGroup<SweepFlags>& SweepFlagGroup() {
                             "the current directory)",
                 &SweepFlags::base_dir),
           Field("quiet", "do not print the ranking", &SweepFlags::quiet),
+          Field("report", "every collect also writes OUT/report.html: the ranking tables, the error against each "
+                          "swept flag as charts, the failed runs (docs/sweep.md, Report)",
+                &SweepFlags::report),
       });
   return group;
 }
@@ -112,7 +118,7 @@ const flags::Program& SweepProgram() {
       "ranked (docs/sweep.md). --flagfile=FILE here is a skygraph_solve flag file common to every run.",
       "skygraph_sweep --logs=DIR1,DIR2,... | --log_list=FILE --grid=\"robust_scale=0.3,0.5,1;window_epochs=5,10,20\" "
       "[--modes=...] [--flagfile=COMMON] [--engine=local|parallel|slurm] [--jobs=N] --out=DIR\n"
-      "skygraph_sweep --collect=DIR [--rank_by=rms_3d_m]\n"
+      "skygraph_sweep --collect=DIR [--rank_by=rms_3d_m] [--report=false]\n"
       "skygraph_sweep --run_one=DIR/runs/ID",
       {&SweepFlagGroup(), &ParallelFlagGroup(), &SlurmFlagGroup()}};
   return program;
@@ -160,17 +166,28 @@ int Fail(int code, const std::string& message) {
   return code;
 }
 
-// results.csv, runs.csv and the ranking of a plan; the ranking on stdout.
-int Collect(const SweepPlan& plan, RankMetric metric, bool quiet) {
+// What a collect writes besides results.csv and the ranking.
+struct CollectOutputs {
+  bool quiet = false;   // no ranking on stdout
+  bool report = true;   // OUT/report.html
+};
+
+// results.csv, runs.csv, the ranking of a plan and its report.html; the ranking on stdout.
+int Collect(const SweepPlan& plan, RankMetric metric, const CollectOutputs& outputs) {
   Status st = WriteRunsCsv(plan);
   if (!st.ok()) return Fail(flags::kExitBadData, st.message());
   const Collected collected = CollectResults(plan);
   for (const std::string& w : collected.warnings) std::cerr << "warning: " << w << "\n";
   st = WriteResultsCsv(plan, collected);
   if (!st.ok()) return Fail(flags::kExitBadData, st.message());
-  st = WriteRanking(plan, collected, RankSettings(plan, collected, metric));
+  const Ranking ranking = RankSettings(plan, collected, metric);
+  st = WriteRanking(plan, collected, ranking);
   if (!st.ok()) return Fail(flags::kExitBadData, st.message());
-  if (!quiet) std::cout << ReadWholeFile(plan.options.out_dir + "/ranking.txt");
+  if (outputs.report) {
+    st = WriteSweepReport(plan, collected, ranking);
+    if (!st.ok()) return Fail(flags::kExitBadData, st.message());
+  }
+  if (!outputs.quiet) std::cout << ReadWholeFile(plan.options.out_dir + "/ranking.txt");
   const StateCounts c = CountStates(plan);
   std::cerr << "skygraph_sweep: " << plan.options.out_dir << "/results.csv: " << collected.rows.size() << " rows; "
             << c.ok << " runs ok, " << c.failed << " failed, " << c.crashed << " crashed, " << c.pending
@@ -198,6 +215,7 @@ int Main() {
   if (!ParseRankMetric(f.rank_by, &metric)) {
     return Fail(flags::kExitUsage, "--rank_by=" + f.rank_by + ": expected mean_3d_m, rms_3d_m, p95_3d_m or rms_h_m");
   }
+  const CollectOutputs outputs{f.quiet, f.report};
   const int actions = !f.run_one.empty() + !f.collect.empty() + !f.out.empty();
   if (actions != 1) return Fail(flags::kExitUsage, "give one of --out=DIR (a sweep), --collect=DIR or --run_one=DIR");
   const std::string cwd = CurrentDir();
@@ -215,7 +233,7 @@ int Main() {
   if (!f.collect.empty()) {
     auto plan = ReadPlan(f.collect);
     if (!plan.ok()) return Fail(flags::kExitBadData, plan.message());
-    return Collect(plan.value(), metric, f.quiet);
+    return Collect(plan.value(), metric, outputs);
   }
 
   // A sweep.
@@ -273,7 +291,7 @@ int Main() {
     if (f.dry_run) return flags::kExitOk;
     auto counts = RunLocal(plan, LocalOptions{f.jobs}, &std::cerr);
     if (!counts.ok()) return Fail(flags::kExitBadData, counts.message());
-    const int collected = Collect(plan, metric, f.quiet);
+    const int collected = Collect(plan, metric, outputs);
     return collected != flags::kExitOk ? collected : SweepStatus(plan);
   }
   const std::string self = SelfPath();
@@ -282,17 +300,17 @@ int Main() {
     auto inv = WriteParallelJobs(plan, parallel, self);
     if (!inv.ok()) return Fail(flags::kExitBadData, inv.message());
     std::cerr << "skygraph_sweep: " << inv->jobs << " jobs in " << inv->jobs_file << ": " << inv->CommandLine() << "\n";
-    if (f.dry_run || inv->jobs == 0) return inv->jobs == 0 ? Collect(plan, metric, f.quiet) : flags::kExitOk;
+    if (f.dry_run || inv->jobs == 0) return inv->jobs == 0 ? Collect(plan, metric, outputs) : flags::kExitOk;
     auto failed = RunParallel(inv.value(), options.base_dir);
     if (!failed.ok()) return Fail(flags::kExitBadData, failed.message());
-    const int collected = Collect(plan, metric, f.quiet);
+    const int collected = Collect(plan, metric, outputs);
     return collected != flags::kExitOk ? collected : SweepStatus(plan);
   }
   auto script = WriteSlurmScript(plan, slurm, self);
   if (!script.ok()) return Fail(flags::kExitBadData, script.message());
   if (script->tasks == 0) {
     std::cerr << "skygraph_sweep: every run is done; nothing to submit\n";
-    return Collect(plan, metric, f.quiet);
+    return Collect(plan, metric, outputs);
   }
   std::cerr << "skygraph_sweep: " << script->path << ": an array of " << script->tasks << " tasks\n";
   if (f.dry_run) return flags::kExitOk;
@@ -303,7 +321,7 @@ int Main() {
     std::cerr << "skygraph_sweep: when it has ended: skygraph_sweep --collect=" << options.out_dir << "\n";
     return flags::kExitOk;
   }
-  const int collected = Collect(plan, metric, f.quiet);
+  const int collected = Collect(plan, metric, outputs);
   return collected != flags::kExitOk ? collected : SweepStatus(plan);
 }
 
