@@ -25,6 +25,9 @@ std::string Fixed(double v, int digits) {
   return buffer;
 }
 
+// A fraction as a percentage, "-" when unknown.
+std::string Percent(double fraction) { return std::isfinite(fraction) ? Fixed(100.0 * fraction, 2) + " %" : "-"; }
+
 // The metric as an axis label, with its unit.
 std::string MetricLabel(RankMetric m) {
   switch (m) {
@@ -142,7 +145,7 @@ std::string RankingTables(const SweepPlan& plan, const Ranking& ranking, SweepRe
     h += "</tr>\n";
     for (const RankEntry* e : entries[g]) {
       h += row_open(*e) + "<td>" + Fixed(e->rank, 3) + "</td><td>" + std::to_string(e->logs) + "</td><td>" +
-           Fixed(100.0 * e->availability, 2) + " %</td>";
+           Percent(e->availability) + "</td>";
       for (const LogSpec& log : plan.options.logs) {
         const auto it = per_log.find({log.name, e->mode, e->run->SettingsText()});
         h += "<td>" + (it == per_log.end() ? std::string("-") : Fixed(it->second, 4)) + "</td>";
@@ -164,7 +167,7 @@ std::string RankingTables(const SweepPlan& plan, const Ranking& ranking, SweepRe
     h += "<tr><th>position</th><th>settings</th><th>rank</th><th>" + metric + "</th><th>availability</th></tr>\n";
     for (const RankEntry* e : entries[g]) {
       h += row_open(*e) + "<td>" + Fixed(e->rank, 3) + "</td><td>" + Fixed(e->value, 4) + "</td><td>" +
-           Fixed(100.0 * e->availability, 2) + " %</td></tr>\n";
+           Percent(e->availability) + "</td></tr>\n";
     }
     h += "</table>\n";
   }
@@ -220,8 +223,8 @@ std::string EffectCharts(const SweepPlan& plan, const Collected& collected, cons
       report::Series points;
       points.style = report::Series::Style::kPoints;
       points.color = color;
-      points.width = 3.0;
-      points.opacity = 0.25;
+      points.width = 3.5;
+      points.opacity = 0.4;
       points.svg_class = "run";
       points.data_values = true;
       for (const ResultRow& r : collected.rows) {
