@@ -795,17 +795,7 @@ const char kCss[] =
 
 const char* PageCss() { return kCss; }
 
-std::string HtmlEscape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
+std::string HtmlEscape(const std::string& text) { return XmlEscape(text); }
 
 const char* PaletteColor(size_t k) { return kPalette[k % 10]; }
 

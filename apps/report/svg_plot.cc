@@ -8,11 +8,8 @@
 #include <Eigen/Eigenvalues>
 
 namespace skygraph::report {
-namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-std::string Esc(const std::string& text) {
+std::string XmlEscape(const std::string& text) {
   std::string out;
   for (const char c : text) {
     if (c == '&') out += "&amp;";
@@ -23,6 +20,12 @@ std::string Esc(const std::string& text) {
   }
   return out;
 }
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string Esc(const std::string& text) { return XmlEscape(text); }
 
 std::string Num(double v) {
   char buf[32];

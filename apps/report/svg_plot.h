@@ -13,6 +13,9 @@
 
 namespace skygraph::report {
 
+// & < > " as entities: text for SVG and HTML (report.h's HtmlEscape is this).
+std::string XmlEscape(const std::string& text);
+
 struct Series {
   enum class Style { kLine, kStep, kPoints };
   std::string name;   // legend ("" : not listed)
