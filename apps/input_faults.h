@@ -27,7 +27,7 @@ struct InputFaults {
   int lidar_scans_unreadable = 0;         // lidar/index.csv rows whose scan cannot be read (missing, empty, malformed)
   int lidar_epochs_without_attitude = 0;  // epochs a scan served but pose.csv (across a gap) and rig.flags give no heading
   int lidar_scans_unused = 0;             // scans of the index that served no epoch (none within the tolerance)
-  int lidar_points_dropped = 0;           // points with a NaN or infinite coordinate, over the scans read
+  int lidar_points_dropped = 0;           // points with a NaN or infinite coordinate, over the scans that served an epoch
   int epochs_without_truth = 0;           // epochs read that the truth does not cover (with a truth)
   std::vector<std::string> messages;      // the first kMaxMessages, "file:line: ..."
   static constexpr size_t kMaxMessages = 50;
