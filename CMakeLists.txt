@@ -40,6 +40,20 @@ function(skygraph_target_options target)
   endif()
 endfunction()
 
+# SKYGRAPH_PCH: each library with several translation units, and the tests
+# together, precompile the headers most of their files parse (the standard
+# library, Eigen, glog; Ceres, gtest, nlohmann::json where used): parsing them
+# was about a third of the compile time (docs/robustness.md, "CI"). A file
+# still includes what it uses; SKYGRAPH_PCH=OFF builds without and checks it.
+option(SKYGRAPH_PCH "Precompiled headers for the libraries and the tests" ON)
+set(SKYGRAPH_PCH_STD <algorithm> <cmath> <cstdio> <cstdlib> <fstream> <map> <memory> <set> <sstream> <string>
+    <vector>)
+function(skygraph_precompile target)
+  if(SKYGRAPH_PCH)
+    target_precompile_headers(${target} PRIVATE ${SKYGRAPH_PCH_STD} <Eigen/Dense> <glog/logging.h> ${ARGN})
+  endif()
+endfunction()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(glog REQUIRED)
 find_package(gflags REQUIRED)

@@ -34,6 +34,7 @@ target_include_directories(skygraph_apps PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(skygraph_apps PUBLIC skygraph_core skygraph_factors skygraph_perception
                       nlohmann_json::nlohmann_json)
 skygraph_target_options(skygraph_apps)
+skygraph_precompile(skygraph_apps <nlohmann/json.hpp>)
 
 # report.html (docs/report.md).
 add_subdirectory(report)
@@ -53,6 +54,7 @@ add_library(skygraph_flags
 )
 target_link_libraries(skygraph_flags PUBLIC skygraph_apps skygraph_report_lib gflags glog::glog)
 skygraph_target_options(skygraph_flags)
+skygraph_precompile(skygraph_flags <gflags/gflags.h> <nlohmann/json.hpp>)
 
 add_executable(skygraph_solve skygraph_solve.cc)
 target_link_libraries(skygraph_solve PRIVATE skygraph_flags)

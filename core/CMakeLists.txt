@@ -21,3 +21,4 @@ add_library(skygraph_core
 target_include_directories(skygraph_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(skygraph_core PUBLIC Eigen3::Eigen glog::glog PRIVATE ZLIB::ZLIB)
 skygraph_target_options(skygraph_core)
+skygraph_precompile(skygraph_core)

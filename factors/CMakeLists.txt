@@ -7,3 +7,4 @@ add_library(skygraph_factors
 target_include_directories(skygraph_factors PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(skygraph_factors PUBLIC skygraph_core Ceres::ceres)
 skygraph_target_options(skygraph_factors)
+skygraph_precompile(skygraph_factors <ceres/ceres.h>)

@@ -22,3 +22,4 @@ target_link_libraries(skygraph_perception
   PUBLIC skygraph_core Eigen3::Eigen
   PRIVATE pcl_common pcl_kdtree pcl_search liblzf::liblzf)
 skygraph_target_options(skygraph_perception)
+skygraph_precompile(skygraph_perception)

@@ -6,17 +6,32 @@ target_compile_definitions(skygraph_test_support INTERFACE
   TEST_DATA_DIR="${SKYGRAPH_SHARED_DATA_DIR}"
   SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SKYGRAPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(skygraph_test_support INTERFACE GTest::gtest GTest::gtest_main)
+# glog and Eigen for every test (most reach them through the libraries): the
+# same definitions in every test, so that they share one precompiled header.
+target_link_libraries(skygraph_test_support INTERFACE GTest::gtest GTest::gtest_main glog::glog Eigen3::Eigen)
+
+# The tests' precompiled header (SKYGRAPH_PCH), built once and reused by every
+# test program: its own target with the tests' flags.
+if(SKYGRAPH_PCH)
+  add_executable(skygraph_test_pch pch_carrier.cc)  # an executable as the tests (same -fPIE)
+  target_link_libraries(skygraph_test_pch PRIVATE skygraph_test_support nlohmann_json::nlohmann_json)
+  skygraph_target_options(skygraph_test_pch)
+  target_precompile_headers(skygraph_test_pch PRIVATE ${SKYGRAPH_PCH_STD} <Eigen/Dense> <Eigen/Geometry>
+                            <glog/logging.h> <gtest/gtest.h> <nlohmann/json.hpp>)
+endif()
 
 # One test executable per module (STYLE.md section 7). Each executable gets
 # its own temporary folder inside the build tree (googletest's TempDir()
 # reads TEST_TMPDIR): two build trees, or two test programs, never share
 # files under /tmp.
 function(skygraph_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_PCH" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE skygraph_test_support ${ARG_LIBS})
   skygraph_target_options(${name})
+  if(SKYGRAPH_PCH AND NOT ARG_NO_PCH)
+    target_precompile_headers(${name} REUSE_FROM skygraph_test_pch)
+  endif()
   set(tmp "${PROJECT_BINARY_DIR}/test_tmp/${name}")
   file(MAKE_DIRECTORY "${tmp}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "TEST_TMPDIR=${tmp}/")

@@ -37,6 +37,7 @@ add_library(skygraph_import
 target_include_directories(skygraph_import PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(skygraph_import PUBLIC skygraph_core skygraph_perception PRIVATE ROS1::rosbag_storage)
 skygraph_target_options(skygraph_import)
+skygraph_precompile(skygraph_import)
 
 add_executable(skygraph_import_bin skygraph_import.cc ${PROJECT_SOURCE_DIR}/apps/flags/import_flags.cc)
 set_target_properties(skygraph_import_bin PROPERTIES OUTPUT_NAME skygraph_import RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)

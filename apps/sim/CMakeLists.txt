@@ -11,6 +11,7 @@ add_library(skygraph_sim
 target_include_directories(skygraph_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(skygraph_sim PUBLIC skygraph_core skygraph_perception Eigen3::Eigen glog::glog)
 skygraph_target_options(skygraph_sim)
+skygraph_precompile(skygraph_sim)
 
 add_executable(skygraph_simulate ${PROJECT_SOURCE_DIR}/apps/skygraph_simulate.cc)
 target_link_libraries(skygraph_simulate PRIVATE skygraph_sim_flags)

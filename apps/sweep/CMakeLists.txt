@@ -14,6 +14,7 @@ add_library(skygraph_sweep
 target_include_directories(skygraph_sweep PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(skygraph_sweep PUBLIC skygraph_core nlohmann_json::nlohmann_json PRIVATE skygraph_report_lib)
 skygraph_target_options(skygraph_sweep)
+skygraph_precompile(skygraph_sweep <nlohmann/json.hpp>)
 
 add_executable(skygraph_sweep_bin skygraph_sweep.cc)
 set_target_properties(skygraph_sweep_bin PROPERTIES OUTPUT_NAME skygraph_sweep RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)

@@ -1,7 +1,8 @@
 # Perception tests (issues 3 and 8): one file per module of perception/ and of apps/lidar_nlos.
 skygraph_add_test(bus_detector_test SOURCES bus_detector_test.cc LIBS skygraph_perception)
 skygraph_add_test(clustering_test SOURCES clustering_test.cc LIBS skygraph_perception)
-skygraph_add_test(scan_io_test SOURCES scan_io_test.cc LIBS skygraph_perception)
+# NO_PCH: PCL's I/O (and its VTK and Qt definitions) for the reference reader.
+skygraph_add_test(scan_io_test NO_PCH SOURCES scan_io_test.cc LIBS skygraph_perception)
 target_include_directories(scan_io_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(scan_io_test PRIVATE pcl_common pcl_io)
 skygraph_add_test(segmentation_test SOURCES segmentation_test.cc LIBS skygraph_perception)

@@ -1,0 +1,1 @@
+// Carries the tests' precompiled header (test/CMakeLists.txt, SKYGRAPH_PCH).
