@@ -39,6 +39,8 @@ nlohmann::ordered_json ModeJson(const ModeSummary& m, bool has_truth) {
 
 nlohmann::ordered_json SummaryJson(const RunSummary& s) {
   nlohmann::ordered_json j;
+  j["status"] = s.error.empty() ? "ok" : "failed";
+  if (!s.error.empty()) j["error"] = s.error;
   nlohmann::ordered_json& modes = j["modes"] = nlohmann::ordered_json::object();
   for (const ModeSummary& m : s.modes) modes[m.name] = ModeJson(m, s.has_truth);
   j["input"] = {{"epochs", s.epochs},

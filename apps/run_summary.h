@@ -58,9 +58,13 @@ struct RunSummary {
   int dual_iono_restarts = 0;     // --iono=auto: smoothing restarted after a jump of the dual-frequency delay
   double read_time_s = 0.0;
   double total_time_s = 0.0;
+  // A run stopped by bad data (exit status 1): its message (summary.json
+  // "status": "failed", "error"); empty for a run that ended normally.
+  std::string error;
 };
 
-// summary.json's object: "modes", "input", "faults", "nlos" (with blocked.csv), "time_s".
+// summary.json's object: "status" ("ok" or "failed", then "error"), "modes", "input", "faults",
+// "nlos" (with blocked.csv), "time_s".
 nlohmann::ordered_json SummaryJson(const RunSummary& summary);
 // Writes SummaryJson, with "settings" (the effective flags,
 // flags::SettingsJson) when settings is not null.

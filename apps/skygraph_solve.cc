@@ -82,6 +82,21 @@ int Fail(int code, const std::string& message) {
   return code;
 }
 
+// Bad data (exit status 1): the message on stderr and, with --out, a
+// summary.json that says so ("status": "failed", "error": the message, the
+// settings; no mode and every count 0, since the run stopped before its
+// counts were complete), so that a tool reading the outputs finds why.
+int FailData(const std::string& out_dir, const std::string& message) {
+  if (!out_dir.empty() && MakeDirs(out_dir)) {
+    RunSummary failed;
+    failed.error = message;
+    const Status written =
+        WriteSummaryJson(out_dir + "/summary.json", failed, flags::SettingsJson(SolveProgram().groups));
+    if (!written.ok()) std::cerr << "skygraph_solve: " << written.message() << "\n";
+  }
+  return Fail(flags::kExitBadData, message);
+}
+
 // The truth the errors are computed against (none: nullptr). Flag errors are
 // usage errors (*usage), file errors data errors.
 Result<std::shared_ptr<const Truth>> TruthOf(const SolveIo& io, const std::string& obs_path,
@@ -123,7 +138,7 @@ int Main() {
   LogPaths log;
   if (!io.log.empty()) {
     auto paths = LocateLog(io.log);
-    if (!paths.ok()) return Fail(flags::kExitBadData, paths.message());
+    if (!paths.ok()) return FailData(io.out, paths.message());
     log = paths.value();
   }
   auto config_or = flags::SolveConfigFromFlags(!log.lidar_index.empty());
@@ -136,7 +151,7 @@ int Main() {
   config.settings = PosHeaderSettings();
   bool usage = false;
   auto truth = TruthOf(io, config.obs_path, log.truth, &usage);
-  if (!truth.ok()) return Fail(usage ? flags::kExitUsage : flags::kExitBadData, truth.message());
+  if (!truth.ok()) return usage ? Fail(flags::kExitUsage, truth.message()) : FailData(io.out, truth.message());
   config.truth = truth.value();
   const std::string invalid = config.Validate();
   if (!invalid.empty()) return Fail(flags::kExitUsage, invalid);
@@ -147,10 +162,10 @@ int Main() {
   if (!config.out_dir.empty()) {
     if (!MakeDirs(config.out_dir)) return Fail(flags::kExitBadData, config.out_dir + ": cannot create the output directory");
     st = flags::WriteEffectiveFlagFile(config.out_dir + "/skygraph_solve.flags", SolveProgram());
-    if (!st.ok()) return Fail(flags::kExitBadData, st.message());
+    if (!st.ok()) return FailData(config.out_dir, st.message());
   }
   auto summary = RunSolve(config);
-  if (!summary.ok()) return Fail(flags::kExitBadData, summary.message());
+  if (!summary.ok()) return FailData(config.out_dir, summary.message());
   for (const std::string& m : summary->obs_stats.messages) std::cerr << "warning: " << m << "\n";
   for (const std::string& m : summary->nav_stats.messages) std::cerr << "warning: " << m << "\n";
   for (const std::string& m : summary->faults.messages) std::cerr << "warning: " << m << "\n";

@@ -99,7 +99,14 @@ const char* RunStateName(RunState state) {
   return "?";
 }
 
-bool RunDone(const std::string& run_dir) { return IsFile(run_dir + "/summary.json"); }
+bool RunDone(const std::string& run_dir) {
+  const std::string path = run_dir + "/summary.json";
+  if (!IsFile(path)) return false;
+  // skygraph_solve also writes one when bad data stopped it ("status":
+  // "failed"); summaries from before that key count as done.
+  const Json j = Json::parse(ReadWholeFile(path), nullptr, false);
+  return !(j.is_object() && j.value("status", "") == "failed");
+}
 
 RunRecord ReadRunRecord(const std::string& run_dir) {
   RunRecord r;
@@ -124,6 +131,13 @@ RunRecord ReadRunRecord(const std::string& run_dir) {
     r.error.clear();
   } else if (r.state == RunState::kOk) {
     r.state = RunState::kPending;  // its outputs were deleted: it runs again
+  }
+  if (r.state == RunState::kPending) {  // status.json lost: a summary of a failed run says why
+    const Json summary = Json::parse(ReadWholeFile(run_dir + "/summary.json"), nullptr, false);
+    if (summary.is_object() && summary.value("status", "") == "failed") {
+      r.state = RunState::kFailed;
+      r.error = summary.value("error", "");
+    }
   }
   return r;
 }

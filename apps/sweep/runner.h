@@ -35,7 +35,7 @@ struct RunRecord {
 
 RunRecord ReadRunRecord(const std::string& run_dir);
 Status WriteRunRecord(const std::string& run_dir, const RunRecord& record);
-bool RunDone(const std::string& run_dir);  // summary.json exists
+bool RunDone(const std::string& run_dir);  // summary.json exists and does not say "status": "failed"
 
 // Runs the run of run_dir (its run.json and run.flags, written by WritePlan)
 // in the foreground and writes its status.json: skygraph_solve started in

@@ -156,6 +156,7 @@ class Faults : public ::testing::Test {
   // The run went on: every mode reported the epochs it was given.
   void ExpectWentOn(const Child& run, const nlohmann::json& j, int mode_epochs) {
     EXPECT_EQ(run.status, 0) << run.stderr_text;
+    EXPECT_EQ(j["status"], "ok");
     for (const auto& [mode, m] : j["modes"].items()) EXPECT_EQ(m["epochs"].get<int>(), mode_epochs) << mode;
   }
 
@@ -547,6 +548,80 @@ TEST_F(Faults, TenMegabyteLine) {
   ExpectNoNan(out_);
 }
 
+TEST_F(Faults, TenMegabyteLineInEveryOtherFileOfTheLog) {
+  // The same 10 MB line in the navigation file and in each CSV / flag file
+  // of the log, one at a time (the file restored after each run). Every
+  // reader reads through LineReader, which keeps 1 MiB of a line: the
+  // navigation record it falls in is skipped and counted, the run goes on;
+  // a CSV row or rig.flags line that does not parse stops the run with its
+  // file:line, and summary.json says so. The line is never copied into a
+  // message.
+  struct Case {
+    std::string file;     // in the log
+    int line;             // 1-based line the long line is inserted as
+    bool goes_on;         // the run goes on
+    std::string message;  // after "file:line: "
+  };
+  const int nav_lines = static_cast<int>(ReadLines(log_ + "/gnss/nav.rnx").size());
+  const std::vector<Case> cases = {
+      {"truth.csv", 4, false, "expected gps_week,gps_tow_s,lat_deg,lon_deg,height_m"},
+      {"lidar/index.csv", 4, false, "expected gps_week,gps_tow_s,file"},
+      {"pose.csv", 4, false, "expected gps_week,gps_tow_s,roll_deg,pitch_deg,heading_deg"},
+      {"blocked.csv", 4, false, "expected gps_week,gps_tow_s,sat[,state,reason]"},
+      {"rig.flags", 4, false, "expected --name=value"},
+      {"gnss/nav.rnx", nav_lines / 2 + 1, true, "expected a satellite id"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    const std::string path = log_ + "/" + c.file;
+    const std::vector<std::string> original = ReadLines(path);
+    ASSERT_GT(static_cast<int>(original.size()), c.line) << path;
+    std::vector<std::string> broken = original;
+    broken.insert(broken.begin() + (c.line - 1), std::string(10 << 20, '7'));
+    WriteLines(path, broken);
+    fs::remove_all(out_);
+    const Child run = Solve();
+    const auto j = Summary();
+    EXPECT_LT(run.stderr_text.size(), 20000u);  // quoted, not copied
+    if (c.goes_on) {
+      ExpectWentOn(run, j, kEpochs);
+      EXPECT_GE(j["input"]["nav_records_skipped"].get<int>(), 1);
+      // The message names the long line (or the record it cut short, just before it).
+      EXPECT_NE(run.stderr_text.find(path + ":" + std::to_string(c.line) + ": " + c.message), std::string::npos)
+          << run.stderr_text;
+    } else {
+      const std::string message = path + ":" + std::to_string(c.line) + ": " + c.message;
+      EXPECT_EQ(run.status, 1) << run.stderr_text;
+      EXPECT_NE(run.stderr_text.find(message), std::string::npos) << run.stderr_text;
+      EXPECT_EQ(j["status"], "failed");
+      EXPECT_EQ(j["error"].get<std::string>().rfind(message, 0), 0u) << j["error"];
+    }
+    ExpectNoNan(out_);
+    WriteLines(path, original);
+  }
+}
+
+TEST_F(Faults, HeaderErrorStopsWithAFailedSummary) {
+  // The observation file's first line is not the RINEX VERSION / TYPE
+  // record: nothing can be read, the run stops (exit status 1) with the
+  // file and line, and summary.json says it failed and why, with no mode
+  // and every count 0.
+  lines_[0] = "this is not a RINEX file";
+  WriteObs();
+  const Child run = Solve();
+  EXPECT_EQ(run.status, 1) << run.stderr_text;
+  const std::string message = obs_ + ":1: expected the header record 'RINEX VERSION / TYPE'";
+  EXPECT_NE(run.stderr_text.find(message), std::string::npos) << run.stderr_text;
+  const auto j = Summary();
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_EQ(j["error"].get<std::string>().rfind(message, 0), 0u) << j["error"];
+  EXPECT_TRUE(j["modes"].empty());
+  EXPECT_EQ(j["input"]["epochs"], 0);
+  EXPECT_EQ(j["faults"]["epochs_out_of_order"], 0);
+  EXPECT_EQ(j["settings"]["skygraph_solve"]["log"], log_);
+  ExpectNoNan(out_);
+}
+
 TEST_F(Faults, TwoGigabyteFileOfZeros) {
   // obs.rnx replaced by 2 GiB of NUL bytes, sparse (no disk used): one
   // "line" without a newline. It is streamed in 64 KiB pieces with 1 MiB
@@ -565,8 +640,10 @@ TEST_F(Faults, TwoGigabyteFileOfZeros) {
   EXPECT_EQ(run.stderr_text.find('\0'), std::string::npos);  // the quoted bytes are printable
   EXPECT_LT(run.max_rss_kb, 200 * 1024) << "peak RSS " << run.max_rss_kb << " kB";
   std::printf("skygraph_solve peak RSS: %ld kB\n", run.max_rss_kb);  // the figure of docs/robustness.md
-  EXPECT_FALSE(fs::exists(out_ + "/summary.json"));  // stopped before the first epoch: nothing to count
-  ExpectNoNan(out_);                                  // skygraph_solve.flags
+  const auto j = Summary();  // the failure, said where a tool reading the outputs looks
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_EQ(j["error"].get<std::string>().rfind(obs_ + ":1: expected the header record", 0), 0u) << j["error"];
+  ExpectNoNan(out_);  // skygraph_solve.flags, summary.json
   fs::remove(obs_);
 }
 
