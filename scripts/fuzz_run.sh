@@ -7,6 +7,9 @@
 #   FUZZ_BUILD  build directory of scripts/fuzz_build.sh (default build-fuzz)
 #   FUZZ_RUNS   also stop a target after this many executions (the long runs
 #               of docs/robustness.md: FUZZ_RUNS=10000000 with SECONDS=1800)
+#   FUZZ_TIMEOUT  seconds one input may take before libFuzzer calls it a
+#               timeout (default 10; wall time, so a long run beside other
+#               work at nice 19 needs more: the long runs used 120)
 #   FUZZ_WORK   where the working corpora, artifacts and logs go (default
 #               /tmp/skygraph_fuzz; never inside the repository). A corpus
 #               made by scripts/fuzz_corpus.sh in $FUZZ_WORK/seeds/fuzz_<name>
@@ -57,7 +60,7 @@ for t in "${targets[@]}"; do
     [ -n "${FUZZ_RUNS:-}" ] && args+=(-runs="$FUZZ_RUNS")
   fi
   start=$(date +%s)
-  nice -n 10 "$exe" "${args[@]}" -max_len="$(max_len "$t")" -rss_limit_mb=2048 -timeout=10 \
+  nice -n 10 "$exe" "${args[@]}" -max_len="$(max_len "$t")" -rss_limit_mb=2048 -timeout="${FUZZ_TIMEOUT:-10}" \
     -artifact_prefix="$artifacts" "${dirs[@]}" >"$log" 2>&1
   rc=$?
   elapsed=$(( $(date +%s) - start ))
