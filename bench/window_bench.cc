@@ -1,5 +1,6 @@
 // Per-epoch solve time of the sliding-window solver (10- and 30-epoch
-// windows, 20 satellites, Doppler, motion and clock factors, Cauchy loss)
+// windows, 20 satellites, Doppler, TDCP, motion and clock factors, Cauchy
+// loss; references of the same run: no TDCP, no solver step tolerance)
 // and the batch time for 1,800 epochs, on the synthetic drive of the
 // factor-graph tests. Prints "name: value" lines, then runs the Google
 // Benchmark cases.
@@ -61,9 +62,11 @@ double Percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
 
-std::vector<double> WindowTimes(const Prepared& p, int window, bool covariance, bool tdcp = true) {
+std::vector<double> WindowTimes(const Prepared& p, int window, bool covariance, bool tdcp = true,
+                                double step_tolerance_m = GraphOptions().solver_step_tolerance_m) {
   const NavData nav;
   GraphOptions o;
+  o.solver_step_tolerance_m = step_tolerance_m;
   o.window_epochs = window;
   o.compute_covariance = covariance;
   o.use_tdcp = tdcp;
@@ -91,6 +94,10 @@ void PrintFigures() {
     const double no_tdcp = Percentile(WindowTimes(p, window, true, false), 0.5);
     std::printf("window%d_epoch_median_cpu_ms_no_tdcp: %.3f (TDCP / no TDCP: %.2f)\n", window, no_tdcp,
                 Percentile(ms, 0.5) / no_tdcp);
+    // And without the step tolerance (every solve runs to the iteration cap, as before it).
+    const double capped = Percentile(WindowTimes(p, window, true, true, 0.0), 0.5);
+    std::printf("window%d_epoch_median_cpu_ms_step_tolerance_0: %.3f (default / tolerance 0: %.2f)\n", window, capped,
+                Percentile(ms, 0.5) / capped);
   }
   const NavData nav;
   GraphOptions o;

@@ -1,5 +1,7 @@
 #include "factors/graph_options.h"
 
+#include <cmath>
+
 namespace skygraph {
 
 const char* NlosPolicyName(NlosPolicy policy) { return policy == NlosPolicy::kDrop ? "drop" : "inflate"; }
@@ -65,6 +67,9 @@ std::string GraphOptions::Validate() const {
   if (!(relinearize_m > 0.0)) return "graph: relinearize_m must be positive";
   if (max_relinearizations < 0) return "graph: max_relinearizations must be non-negative";
   if (max_solver_iterations < 1) return "graph: max_solver_iterations must be at least 1";
+  if (!(solver_step_tolerance_m >= 0.0) || !std::isfinite(solver_step_tolerance_m)) {
+    return "graph: solver_step_tolerance_m must be a finite number >= 0";
+  }
   if (fgo_segment_epochs < 0) return "graph: fgo_segment_epochs must be >= 0 (0: one batch)";
   if (fgo_segment_overlap_epochs < 0) return "graph: fgo_segment_overlap_epochs must be >= 0";
   if (fgo_segment_epochs > 0 && fgo_segment_overlap_epochs >= fgo_segment_epochs) {

@@ -71,6 +71,9 @@ struct GraphOptions {
   double relinearize_m = 20.0;            // rebuild an epoch's geometry when its estimate moved more than this, m
   int max_relinearizations = 3;           // per solve (window) or per batch
   int max_solver_iterations = 10;         // Ceres iterations per solve
+  double solver_step_tolerance_m = 0.03;  // a solve also ends after a successful step whose 2-norm over every
+                                          // state (positions, clocks in m; velocities, drifts in m/s) is below
+                                          // this (0: only Ceres' own tolerances and the iteration cap)
   bool compute_covariance = true;         // window: exact marginal covariance of the newest position (+~0.2 ms an
                                           // epoch); false: the epoch's own pseudorange information (an upper bound)
   // fgo in segments (docs/factor_graph.md, "Segmented fgo"): each segment solves

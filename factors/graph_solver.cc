@@ -611,6 +611,27 @@ class IterationProgress : public ceres::IterationCallback {
   int iterations_ = 0;
 };
 
+// Ends a solve after a successful step smaller than the tolerance
+// (GraphOptions::solver_step_tolerance_m). With the Cauchy loss
+// Levenberg-Marquardt converges linearly: on the synthetic drive of
+// bench_window a warm-started 10-epoch window takes 3-4 steps of
+// decimetres, then ~1 cm steps that shrink by ~12 % each until the
+// iteration cap (docs/factor_graph.md, "Cost").
+class StepTolerance : public ceres::IterationCallback {
+ public:
+  explicit StepTolerance(double tolerance_m) : tolerance_m_(tolerance_m) {}
+  bool active() const { return tolerance_m_ > 0.0; }
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (s.iteration > 0 && s.step_is_successful && s.step_norm < tolerance_m_) {
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double tolerance_m_;
+};
+
 ceres::Solver::Options SolverOptions(const GraphOptions& o, bool batch) {
   ceres::Solver::Options opt;
   // Sparse normal equations for both: dense ones were measured slower
@@ -770,7 +791,10 @@ void WindowSolver::Solve() {
     else core_.AddLinkFactors(&problem, window_[i - 1].get(), node);
   }
   ceres::Solver::Summary summary;
-  ceres::Solve(SolverOptions(core_.options(), false), &problem, &summary);
+  ceres::Solver::Options solver_options = SolverOptions(core_.options(), false);
+  StepTolerance stop(core_.options().solver_step_tolerance_m);
+  if (stop.active()) solver_options.callbacks.push_back(&stop);
+  ceres::Solve(solver_options, &problem, &summary);
   Node* newest = window_.back().get();
   newest->iterations = static_cast<int>(summary.iterations.size());
   newest->solver_ok = summary.IsSolutionUsable();
@@ -950,6 +974,8 @@ void BatchSolver::SolveSegment(size_t count, bool progress) {
     ceres::Solver::Summary summary;
     ceres::Solver::Options solver_options = SolverOptions(options_, true);
     if (solve_bar.drawing()) solver_options.callbacks.push_back(&bar_callback);
+    StepTolerance stop(options_.solver_step_tolerance_m);
+    if (stop.active()) solver_options.callbacks.push_back(&stop);
     ceres::Solve(solver_options, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
     ok = summary.IsSolutionUsable();

@@ -69,6 +69,10 @@ const FlagGroup<GraphOptions>& GraphFlags() {
                 &G::clock_jump_m),
           Field("max_coast_s", "graph modes: epochs without pseudoranges stay usable this long, s", &G::max_coast_s),
           Field("max_solver_iterations", "graph modes: Ceres iterations per solve", &G::max_solver_iterations),
+          Field("solver_step_tolerance_m",
+                "graph modes: a solve also ends after a successful step whose 2-norm over every state is below "
+                "this, m (0: run to the iteration cap or Ceres' tolerances)",
+                &G::solver_step_tolerance_m),
           Field("fgo_segment_epochs",
                 "fgo modes: solve in segments of this many output epochs joined at marginal priors, holding one "
                 "segment in memory (0: one batch over the whole log)",
