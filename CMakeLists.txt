@@ -32,7 +32,11 @@ function(skygraph_target_options target)
   if(SKYGRAPH_FUZZ OR SKYGRAPH_SANITIZE)
     set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
     if(SKYGRAPH_FUZZ)
-      target_compile_options(${target} PRIVATE ${sanitizers} -fsanitize=fuzzer-no-link -g)
+      # No -g here: the build type says how much debug information (-g1 line
+      # tables in scripts/sanitize.sh --fuzz, -g in scripts/fuzz_build.sh's
+      # RelWithDebInfo); a -g here made CI's build full DWARF (+77 % compile
+      # time measured on core/rinex_obs.cc).
+      target_compile_options(${target} PRIVATE ${sanitizers} -fsanitize=fuzzer-no-link)
     else()
       target_compile_options(${target} PRIVATE ${sanitizers})
     endif()

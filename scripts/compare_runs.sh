@@ -22,6 +22,7 @@ work=$(mktemp -d /tmp/skygraph_compare_XXXXXX)
 
 build() {  # build SOURCE_DIR -> prints its bin dir
   local src=$1
+  export CCACHE_SLOPPINESS=${CCACHE_SLOPPINESS:-pch_defines,time_macros}  # ccache with SKYGRAPH_PCH
   cmake -S "$src" -B "$src/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
     -DCMAKE_C_COMPILER_LAUNCHER=ccache > "$work/cmake_$(basename "$src").log"
   nice cmake --build "$src/build" -j2 --target skygraph_solve skygraph_experiment > "$work/build_$(basename "$src").log"

@@ -10,6 +10,8 @@ build=${1:-build-fuzz}
 launcher=()
 if command -v ccache >/dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  # ccache caches with precompiled headers (SKYGRAPH_PCH) only with these.
+  export CCACHE_SLOPPINESS=${CCACHE_SLOPPINESS:-pch_defines,time_macros}
 fi
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DSKYGRAPH_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}"
 cmake --build "$build" -j"$(nproc)" --target fuzz_all
