@@ -26,6 +26,12 @@ build=${SANITIZE_BUILD:-build-asan}
 # the other BatchSolver.Segments* tests and MonteCarlo's smaller ones.
 SLOW_TESTS='GraphHkDrive|Experiment\.|RtklibParity|OpenSky|SimulatedScans\.BusesInTraffic|Determinism\.(Solve|Simulate)|Faults\.TwoGigabyteFileOfZeros'
 SLOW_TESTS+='|LongLog\.|Report\.(Chromium|TableThree|SelfContained)|BatchSolver\.SegmentsJoinedAtMarginalPriors|MonteCarlo\.FewScenes'
+# The third: in the CI runs of main c1fd878 and e68da71 (24 min 12 s and
+# 25 min 28 s) the slowest left but the last report test: two segmented
+# batches (23 and 14 s) and the sweep's GNU parallel and Slurm engines (16
+# and 16 s); BatchSolver.OneSegmentLongerThanTheLogIsTheBatch, NoPrior... and
+# the SweepLocal tests keep that code under the sanitizers.
+SLOW_TESTS+='|BatchSolver\.Segments(HoldOneSegment|WithoutOverlap)|SweepEngines\.(LocalAndParallel|SlurmArray)'
 exclude=(-E "$SLOW_TESTS")
 options=()
 for arg in "$@"; do
