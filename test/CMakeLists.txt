@@ -16,8 +16,7 @@ if(SKYGRAPH_PCH)
   add_executable(skygraph_test_pch pch_carrier.cc)  # an executable as the tests (same -fPIE)
   target_link_libraries(skygraph_test_pch PRIVATE skygraph_test_support nlohmann_json::nlohmann_json)
   skygraph_target_options(skygraph_test_pch)
-  target_precompile_headers(skygraph_test_pch PRIVATE ${SKYGRAPH_PCH_STD} <Eigen/Dense> <Eigen/Geometry>
-                            <glog/logging.h> <gtest/gtest.h> <nlohmann/json.hpp>)
+  skygraph_precompile(skygraph_test_pch <Eigen/Geometry> <gtest/gtest.h> <nlohmann/json.hpp>)
 endif()
 
 # One test executable per module (STYLE.md section 7). Each executable gets

@@ -25,8 +25,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string Esc(const std::string& text) { return XmlEscape(text); }
-
 std::string Num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.1f", v);
@@ -171,7 +169,7 @@ std::string RenderXyChart(const XyChart& c) {
   o += buf;
   o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (!c.title.empty()) {
-    o += "<text x=\"" + Num(left) + "\" y=\"20\" font-size=\"15\" font-weight=\"bold\">" + Esc(c.title) + "</text>\n";
+    o += "<text x=\"" + Num(left) + "\" y=\"20\" font-size=\"15\" font-weight=\"bold\">" + XmlEscape(c.title) + "</text>\n";
   }
   for (size_t i = 0; i < legend.size(); ++i) {
     const LegendEntry& e = legend[i];
@@ -183,7 +181,7 @@ std::string RenderXyChart(const XyChart& c) {
       o += "<line x1=\"" + Num(lx) + "\" y1=\"" + Num(ly - 3) + "\" x2=\"" + Num(lx + 18) + "\" y2=\"" + Num(ly - 3) +
            "\" stroke=\"" + e.color + "\" stroke-width=\"3\"" + (e.dashed ? " stroke-dasharray=\"5,3\"" : "") + "/>\n";
     }
-    o += "<text x=\"" + Num(lx + 22) + "\" y=\"" + Num(ly + 2) + "\">" + Esc(e.name) + "</text>\n";
+    o += "<text x=\"" + Num(lx + 22) + "\" y=\"" + Num(ly + 2) + "\">" + XmlEscape(e.name) + "</text>\n";
   }
   // Plot area, clipped.
   static int clip_counter = 0;
@@ -233,7 +231,7 @@ std::string RenderXyChart(const XyChart& c) {
     const std::string dash = s.dashed ? " stroke-dasharray=\"6,4\"" : "";
     if (s.style == Series::Style::kPoints) {
       std::snprintf(buf, sizeof(buf), "%g", s.opacity);
-      o += "<g" + (s.svg_class.empty() ? std::string() : " class=\"" + Esc(s.svg_class) + "\"") + " fill=\"" +
+      o += "<g" + (s.svg_class.empty() ? std::string() : " class=\"" + XmlEscape(s.svg_class) + "\"") + " fill=\"" +
            s.color + "\" fill-opacity=\"" + buf + "\">\n";
       for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
         if (!std::isfinite(s.y[i]) || !std::isfinite(s.x[i])) continue;
@@ -243,7 +241,7 @@ std::string RenderXyChart(const XyChart& c) {
           o += buf;
         }
         if (i < s.titles.size() && !s.titles[i].empty()) {
-          o += "><title>" + Esc(s.titles[i]) + "</title></circle>\n";
+          o += "><title>" + XmlEscape(s.titles[i]) + "</title></circle>\n";
         } else {
           o += "/>\n";
         }
@@ -266,7 +264,7 @@ std::string RenderXyChart(const XyChart& c) {
     }
     std::snprintf(buf, sizeof(buf), "\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\"%s/>\n", s.color.c_str(),
                   s.width, dash.c_str());
-    o += "<path" + (s.svg_class.empty() ? std::string() : " class=\"" + Esc(s.svg_class) + "\"") + " d=\"" + d + buf;
+    o += "<path" + (s.svg_class.empty() ? std::string() : " class=\"" + XmlEscape(s.svg_class) + "\"") + " d=\"" + d + buf;
   }
   for (const Ellipse& e : c.ellipses) {
     double a, b, angle;
@@ -285,7 +283,7 @@ std::string RenderXyChart(const XyChart& c) {
        "\" fill=\"none\" stroke=\"#444\"/>\n";
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
   for (size_t i = 0; i < xt.size(); ++i) {
-    const std::string label = c.x_categories.empty() ? TickText(xt[i], xstep) : Esc(c.x_categories[i].second);
+    const std::string label = c.x_categories.empty() ? TickText(xt[i], xstep) : XmlEscape(c.x_categories[i].second);
     o += "<text x=\"" + Num(X(xt[i])) + "\" y=\"" + Num(top + ph + 17) + "\" text-anchor=\"middle\">" + label +
          "</text>\n";
   }
@@ -293,9 +291,9 @@ std::string RenderXyChart(const XyChart& c) {
     o += "<text x=\"" + Num(left - 6) + "\" y=\"" + Num(py + 4) + "\" text-anchor=\"end\">" + text + "</text>\n";
   }
   o += "<text x=\"" + Num(left + pw / 2) + "\" y=\"" + Num(c.height_px - 8.0) + "\" text-anchor=\"middle\">" +
-       Esc(c.x_label) + "</text>\n";
+       XmlEscape(c.x_label) + "</text>\n";
   o += "<text transform=\"translate(16 " + Num(top + ph / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
-       Esc(c.y_label) + "</text>\n";
+       XmlEscape(c.y_label) + "</text>\n";
   o += "</svg>\n";
   return o;
 }
@@ -317,7 +315,7 @@ std::string RenderSkyplot(const Skyplot& p) {
   o += buf;
   o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (!p.title.empty()) {
-    o += "<text x=\"" + Num(cx) + "\" y=\"14\" text-anchor=\"middle\" font-weight=\"bold\">" + Esc(p.title) +
+    o += "<text x=\"" + Num(cx) + "\" y=\"14\" text-anchor=\"middle\" font-weight=\"bold\">" + XmlEscape(p.title) +
          "</text>\n";
   }
   for (int el = 0; el < 90; el += 30) {
@@ -362,8 +360,8 @@ std::string RenderSkyplot(const Skyplot& p) {
     xy(s.azimuth_deg, s.elevation_deg, &x, &y);
     std::snprintf(buf, sizeof(buf), "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"7\" fill=\"%s\" stroke=\"#222\"><title>", x, y,
                   color);
-    o += buf + Esc(s.tooltip.empty() ? s.id : s.tooltip) + "</title></circle>\n";
-    std::snprintf(buf, sizeof(buf), "<text x=\"%.1f\" y=\"%.1f\">%s</text>\n", x + 9, y - 6, Esc(s.id).c_str());
+    o += buf + XmlEscape(s.tooltip.empty() ? s.id : s.tooltip) + "</title></circle>\n";
+    std::snprintf(buf, sizeof(buf), "<text x=\"%.1f\" y=\"%.1f\">%s</text>\n", x + 9, y - 6, XmlEscape(s.id).c_str());
     o += buf;
   }
   // Legend.

@@ -99,13 +99,35 @@ const char* RunStateName(RunState state) {
   return "?";
 }
 
-bool RunDone(const std::string& run_dir) {
+namespace {
+
+// What a run's summary.json says. skygraph_solve also writes one when bad
+// data stopped it ("status": "failed", "error"); summaries from before that
+// key count as done.
+struct SummaryState {
+  bool exists = false;
+  bool failed = false;
+  std::string error;
+};
+
+SummaryState ReadSummaryState(const std::string& run_dir) {
+  SummaryState state;
   const std::string path = run_dir + "/summary.json";
-  if (!IsFile(path)) return false;
-  // skygraph_solve also writes one when bad data stopped it ("status":
-  // "failed"); summaries from before that key count as done.
+  if (!IsFile(path)) return state;
+  state.exists = true;
   const Json j = Json::parse(ReadWholeFile(path), nullptr, false);
-  return !(j.is_object() && j.value("status", "") == "failed");
+  if (j.is_object() && j.value("status", "") == "failed") {
+    state.failed = true;
+    state.error = j.value("error", "");
+  }
+  return state;
+}
+
+}  // namespace
+
+bool RunDone(const std::string& run_dir) {
+  const SummaryState summary = ReadSummaryState(run_dir);
+  return summary.exists && !summary.failed;
 }
 
 RunRecord ReadRunRecord(const std::string& run_dir) {
@@ -126,18 +148,16 @@ RunRecord ReadRunRecord(const std::string& run_dir) {
   }
   // summary.json is what makes a run done, whatever status.json says (a run
   // finished by hand, or status.json lost).
-  if (RunDone(run_dir)) {
+  const SummaryState summary = ReadSummaryState(run_dir);
+  if (summary.exists && !summary.failed) {
     r.state = RunState::kOk;
     r.error.clear();
   } else if (r.state == RunState::kOk) {
     r.state = RunState::kPending;  // its outputs were deleted: it runs again
   }
-  if (r.state == RunState::kPending) {  // status.json lost: a summary of a failed run says why
-    const Json summary = Json::parse(ReadWholeFile(run_dir + "/summary.json"), nullptr, false);
-    if (summary.is_object() && summary.value("status", "") == "failed") {
-      r.state = RunState::kFailed;
-      r.error = summary.value("error", "");
-    }
+  if (r.state == RunState::kPending && summary.failed) {  // status.json lost: the summary says why
+    r.state = RunState::kFailed;
+    r.error = summary.error;
   }
   return r;
 }
