@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cctype>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -46,6 +47,40 @@ double WrapDeg(double a) {
   a = std::fmod(a + 180.0, 360.0);
   if (a < 0.0) a += 360.0;
   return a - 180.0;
+}
+
+// DIR/scenes/seed_NNNN/misses.csv: every bus-scan missed (a bus with >=
+// min_visible_points and no bus detection on it) and every false bus, with
+// the detection that holds most of the bus and the detector's reason.
+constexpr const char* kMissesHeader =
+    "scan,what,object_id,distance_m,visible_points,moving,occluded_fraction,end_on,cluster_points,cx_m,cy_m,"
+    "length_m,width_m,height_m,top_above_ground_m,view,reason";
+
+// A free-text field of misses.csv: its commas become semicolons (every
+// field stays unquoted, for awk and cut).
+std::string CsvField(std::string s) {
+  std::replace(s.begin(), s.end(), ',', ';');
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
+}
+
+// A reason with its numbers as N ("length N m < N with one end cut"): the
+// key under which misses are counted.
+std::string ReasonKey(const std::string& reason) {
+  std::string key;
+  for (size_t i = 0; i < reason.size();) {
+    const bool sign = (reason[i] == '-' || reason[i] == '+') && i + 1 < reason.size() &&
+                      std::isdigit(static_cast<unsigned char>(reason[i + 1])) &&
+                      (i == 0 || reason[i - 1] == ' ');
+    if (std::isdigit(static_cast<unsigned char>(reason[i])) || sign) {
+      key += 'N';
+      ++i;
+      while (i < reason.size() && (std::isdigit(static_cast<unsigned char>(reason[i])) || reason[i] == '.')) ++i;
+    } else {
+      key += reason[i++];
+    }
+  }
+  return key;
 }
 
 // Milliseconds of the week: the key of an epoch (all files write %.3f).
@@ -152,16 +187,32 @@ const char* RigName(const sim::ScenarioOptions& s) {
 const char* const kCategories[] = {"all",          "bus < 3 m",     "bus 3-8 m",      "bus >= 8 m",
                                    "bus static",   "bus moving",    "rig static",     "rig moving",
                                    "occluded",     "not occluded",  "end-on",         "side-on",
-                                   "no bus in range"};
-constexpr int kNoBusCategory = 12;
+                                   "LiDAR tripod", "LiDAR car roof", "LiDAR bumper",  "bus visible",
+                                   "bus hidden",   "no bus in range"};
+constexpr int kMountCategory = 12;   // + Mount
+constexpr int kVisibleCategory = 15;  // visible, then hidden
+constexpr int kNoBusCategory = 17;
 
-std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, double occluded_min) {
+// Where the scene's LiDAR is (a car's LiDAR below the roof is on its front
+// bumper, and the car's body hides what is behind it).
+enum Mount { kTripod = 0, kCarRoof = 1, kCarBumper = 2 };
+Mount MountOf(const sim::ScenarioOptions& s) {
+  if (!s.rig_car) return kTripod;
+  return s.lidar_mount_x_m > 0.0 ? kCarBumper : kCarRoof;
+}
+
+// A bus is "visible" in a scan with at least min_visible_points returns on
+// it (the buses whose detection is scored), else "hidden".
+std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, double occluded_min, Mount mount,
+                              int min_visible_points) {
   return {0,
           bus.distance_m < 3.0 ? 1 : (bus.distance_m < 8.0 ? 2 : 3),
           bus.moving ? 5 : 4,
           rig_moving ? 7 : 6,
           bus.occluded_fraction >= occluded_min ? 8 : 9,
-          bus.end_on ? 10 : 11};
+          bus.end_on ? 10 : 11,
+          kMountCategory + mount,
+          bus.visible_points >= min_visible_points ? kVisibleCategory : kVisibleCategory + 1};
 }
 
 nlohmann::ordered_json JsonProportion(const Proportion& p) {
@@ -241,6 +292,7 @@ class SceneRun {
     r.name = s.name;
     r.rig = RigName(s);
     r.lidar_height_m = s.lidar_height_m;
+    mount_ = MountOf(s);
     r.rig_speed_mps = s.rig_speed_mps;
     for (const sim::VehicleSpec& v : s.vehicles) r.buses += v.type == sim::VehicleType::kBus;
     const std::string dir = o_.out_dir + Fmt("/scenes/seed_%04llu", static_cast<unsigned long long>(seed));
@@ -314,15 +366,22 @@ class SceneRun {
     }());
     if (!marker.ok()) return marker.status();
     const std::vector<LidarScanEntry>& scans = marker.value()->scans();
+    const std::string misses_path = dir + "/misses.csv";
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> misses(std::fopen(misses_path.c_str(), "w"), &std::fclose);
+    if (misses == nullptr) return Status::Error(misses_path + ": cannot write");
+    std::fprintf(misses.get(), "%s\n", kMissesHeader);
     for (size_t i = 0; i < scans.size(); ++i) {
       auto det = marker.value()->Detections(i);
       if (!det.ok()) return det.status();
-      const auto it = objects->find(FileName(scans[i].path));
+      const std::string scan_name = FileName(scans[i].path);
+      const auto it = objects->find(scan_name);
       const std::vector<TruthVehicle> none;
       const bool rig_moving = scene.Rig(scans[i].time - start).speed_mps > kMovingSpeed_mps;
-      ScoreDetections(*det.value(), it == objects->end() ? none : it->second.vehicles, rig_moving, &r);
+      ScoreDetections(*det.value(), it == objects->end() ? none : it->second.vehicles, rig_moving, scan_name,
+                      misses.get(), &r);
       ++r.scans;
     }
+    if (std::ferror(misses.get()) != 0) return Status::Error(misses_path + ": write error");
     r.detect_s = Seconds(t0, Clock::now());
     sum_->scans += r.scans;
     sum_->false_buses += r.false_buses;
@@ -425,7 +484,7 @@ class SceneRun {
       std::vector<int> cats = {0};
       if (bus != nullptr) {
         const bool rig_moving = scene.Rig(tow - start_tow_s).speed_mps > kMovingSpeed_mps;
-        cats = CategoriesOf(*bus, rig_moving, o_.occluded_min_fraction);
+        cats = CategoriesOf(*bus, rig_moving, o_.occluded_min_fraction, mount_, o_.min_visible_points);
       } else if (!b) {
         cats.push_back(kNoBusCategory);
       } else {
@@ -447,14 +506,54 @@ class SceneRun {
            v.Contains(d.box.center_m.head<2>(), o_.match_margin_m);
   }
 
+  // The detection that holds most of a missed bus: the largest cluster or
+  // joined face (not a part of one) whose measured centre is in its
+  // footprint grown by match_margin_m; null when there is none.
+  const perception::Detection* LargestOn(const perception::DetectionResult& det, const TruthVehicle& v) const {
+    const perception::Detection* best = nullptr;
+    for (const perception::Detection& d : det.detections) {
+      if (d.why_not_bus.rfind("part of face", 0) == 0 || !v.Contains(d.box.center_m.head<2>(), o_.match_margin_m)) continue;
+      if (best == nullptr || d.points > best->points) best = &d;
+    }
+    return best;
+  }
+
+  // One row of misses.csv (kMissesHeader).
+  static void WriteMiss(std::FILE* f, const std::string& scan, const char* what, const TruthVehicle* v,
+                        const perception::Detection* d, const std::string& reason) {
+    std::fprintf(f, "%s,%s,", scan.c_str(), what);
+    if (v != nullptr) {
+      std::fprintf(f, "%d,%.2f,%d,%d,%.3f,%d,", v->id, v->distance_m, v->visible_points, v->moving ? 1 : 0,
+                   v->occluded_fraction, v->end_on ? 1 : 0);
+    } else {
+      std::fprintf(f, ",,,,,,");
+    }
+    if (d != nullptr) {
+      std::fprintf(f, "%d,%.3f,%.3f,%.2f,%.2f,%.2f,%.2f,%s,", d->points, d->box.center_m.x(), d->box.center_m.y(),
+                   d->box.length_m, d->box.width_m, d->box.height_m, d->box.TopZ() - d->ground_z_m,
+                   CsvField(d->view.Describe()).c_str());
+    } else {
+      std::fprintf(f, ",,,,,,,,");
+    }
+    std::fprintf(f, "%s\n", CsvField(reason).c_str());
+  }
+
   void ScoreDetections(const perception::DetectionResult& det, const std::vector<TruthVehicle>& truth, bool rig_moving,
-                       SceneResult* r) {
+                       const std::string& scan, std::FILE* misses, SceneResult* r) {
     for (const TruthVehicle& v : truth) {
       if (v.kind != "bus" || v.visible_points < o_.min_visible_points) continue;
       bool found = false;
       for (const perception::Detection& d : det.detections) found = found || (d.bus && Matches(d, v));
       ++r->bus_scans;
       r->bus_scans_detected += found;
+      if (!found) {
+        const perception::Detection* d = LargestOn(det, v);
+        const std::string reason = d == nullptr ? "no cluster on the bus"
+                                   : d->bus     ? "a bus, off the true one"
+                                                : d->why_not_bus.empty() ? "not analysed" : d->why_not_bus;
+        WriteMiss(misses, scan, "missed", &v, d, reason);
+        if (v.distance_m < 8.0) ++sum_->miss_reasons[ReasonKey(reason)];
+      }
       for (size_t k = 0; k + 1 < o_.distance_bins_m.size(); ++k) {
         if (v.distance_m >= o_.distance_bins_m[k] && v.distance_m < o_.distance_bins_m[k + 1]) {
           sum_->by_distance[k].detected.successes += found;
@@ -464,7 +563,7 @@ class SceneRun {
       if (v.distance_m < 8.0) {
         sum_->within_8m.successes += found;
         ++sum_->within_8m.trials;
-        for (int cat : CategoriesOf(v, rig_moving, o_.occluded_min_fraction)) {
+        for (int cat : CategoriesOf(v, rig_moving, o_.occluded_min_fraction, mount_, o_.min_visible_points)) {
           if (cat >= 1 && cat <= 3) continue;  // distance: the bins
           sum_->by_category[cat].detected.successes += found;
           ++sum_->by_category[cat].detected.trials;
@@ -476,12 +575,17 @@ class SceneRun {
       bool real = false;
       for (const TruthVehicle& v : truth) real = real || (v.kind == "bus" && Matches(d, v));
       r->false_buses += !real;
+      if (!real) {
+        WriteMiss(misses, scan, "false_bus", nullptr, &d, perception::BusEvidenceName(d.evidence));
+        ++sum_->false_bus_evidence[perception::BusEvidenceName(d.evidence)];
+      }
     }
   }
 
   const MonteCarloOptions& o_;
   MonteCarloSummary* sum_;
   std::map<int64_t, const ScanTruth*> by_time_;
+  Mount mount_ = kTripod;  // of the scene being scored
   std::vector<double> mode_sum_, mode_sq_;
 };
 
@@ -577,7 +681,15 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
     out += Fmt("%-16s %7d %7d  %-22s\n", b.name.c_str(), b.detected.trials, b.detected.successes,
                Cell(b.detected).c_str());
   }
-  out += Fmt("false buses: %d in %d scans\n\n", s.false_buses, s.scans);
+  out += Fmt("false buses: %d in %d scans\n", s.false_buses, s.scans);
+  for (const auto& [evidence, n] : s.false_bus_evidence) out += Fmt("  %6d  %s\n", n, evidence.c_str());
+  std::vector<std::pair<int, std::string>> reasons;
+  int missed = 0;
+  for (const auto& [reason, n] : s.miss_reasons) reasons.push_back({n, reason}), missed += n;
+  std::sort(reasons.begin(), reasons.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+  out += Fmt("buses within 8 m missed: %d bus-scans, by the reason for the cluster on the bus (scenes/*/misses.csv)\n", missed);
+  for (const auto& [n, reason] : reasons) out += Fmt("  %6d  %s\n", n, reason.c_str());
+  out += "\n";
   for (size_t k = 0; k < s.modes.size(); ++k) {
     out += Fmt("%-12s mean 3D error %.2f m, RMS %.2f m over %d epochs\n", s.modes[k].c_str(), s.mode_mean_3d_m[k],
                s.mode_rms_3d_m[k], s.mode_epochs[k]);
@@ -632,6 +744,8 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
   for (const DetectionBin& b : s.by_category) {
     if (b.detected.trials > 0) by_category[b.name] = JsonProportion(b.detected);
   }
+  detection["within_8m_missed_by_reason"] = s.miss_reasons;
+  detection["false_buses_by_evidence"] = s.false_bus_evidence;
   j["detection"] = detection;
   nlohmann::ordered_json& modes = j["modes"] = nlohmann::ordered_json::object();
   for (size_t k = 0; k < s.modes.size(); ++k) {

@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,12 @@ struct MonteCarloSummary {
   int false_buses = 0;                   // detected buses that are no true bus
   int blocked_unattributed = 0;          // blocked satellite-epochs whose bus has no row in objects.csv (counted in "all")
   int scans_not_removed = 0;             // scans that could not be deleted after scoring
+  // Why the buses within 8 m (with >= min_visible_points) were missed: the
+  // detector's reason for the cluster that holds most of the bus (numbers as
+  // N), counted over the bus-scans; and the evidence of the false buses.
+  // Every miss and false bus is a row of DIR/scenes/seed_NNNN/misses.csv.
+  std::map<std::string, int> miss_reasons;
+  std::map<std::string, int> false_bus_evidence;
   std::vector<std::string> modes;
   std::vector<int> mode_epochs;          // solved epochs with truth, pooled
   std::vector<double> mode_mean_3d_m, mode_rms_3d_m;

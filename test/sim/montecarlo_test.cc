@@ -108,7 +108,11 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     EXPECT_EQ(total({6, 7}, field), owned);
     EXPECT_EQ(total({8, 9}, field), owned);
     EXPECT_EQ(total({10, 11}, field), owned);
+    EXPECT_EQ(total({12, 13, 14}, field), owned);  // the LiDAR's mount
+    EXPECT_EQ(total({15, 16}, field), owned);      // the bus visible in the epoch's scan or hidden
   }
+  EXPECT_EQ(s->categories[12].name, "LiDAR tripod");
+  EXPECT_EQ(s->categories[16].name, "bus hidden");
   // Detection: the distance bins add up to the per-scene counts.
   int trials = 0, found = 0, scene_trials = 0, scene_found = 0, false_buses = 0;
   for (const DetectionBin& b : s->by_distance) trials += b.detected.trials, found += b.detected.successes;
@@ -124,6 +128,32 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_EQ(found, scene_found);
   EXPECT_EQ(false_buses, s->false_buses);
   EXPECT_EQ(s->by_category[0].detected.trials, s->within_8m.trials);
+  // Every miss within 8 m is counted under a reason, and every miss and
+  // false bus is a row of its scene's misses.csv.
+  int missed_8m = 0;
+  for (const auto& [reason, n] : s->miss_reasons) {
+    EXPECT_EQ(reason.find_first_of("0123456789"), std::string::npos) << reason;  // numbers are N
+    missed_8m += n;
+  }
+  EXPECT_EQ(missed_8m, s->within_8m.trials - s->within_8m.successes);
+  int false_by_evidence = 0;
+  for (const auto& [evidence, n] : s->false_bus_evidence) false_by_evidence += n;
+  EXPECT_EQ(false_by_evidence, s->false_buses);
+  int miss_rows = 0, false_rows = 0;
+  for (const char* seed : {"0004", "0005", "0006"}) {
+    const auto miss = ReadCsv(o.out_dir + "/scenes/seed_" + seed + "/misses.csv");
+    ASSERT_FALSE(miss.empty());
+    ASSERT_EQ(miss[0].size(), 17u);
+    EXPECT_EQ(miss[0][1], "what");
+    EXPECT_EQ(miss[0][16], "reason");
+    for (size_t i = 1; i < miss.size(); ++i) {
+      miss_rows += miss[i][1] == "missed";
+      false_rows += miss[i][1] == "false_bus";
+      EXPECT_FALSE(miss[i][16].empty());
+    }
+  }
+  EXPECT_EQ(miss_rows, scene_trials - scene_found);
+  EXPECT_EQ(false_rows, s->false_buses);
 
   // The outputs read back (summary.json parsed with nlohmann-json).
   const nlohmann::json json = nlohmann::json::parse(ReadWholeFile(o.out_dir + "/summary.json"));
