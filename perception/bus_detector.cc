@@ -50,8 +50,9 @@ double AlignedLength(const OrientedBox& a, const OrientedBox& b, const FaceMerge
 std::string FaceMergeOptions::Validate() const {
   if (!(max_yaw_deg >= 0.0 && max_yaw_deg < 45.0)) return "face merge: max_yaw_deg must be in [0, 45)";
   if (!(max_offset_m >= 0.0 && max_gap_m >= 0.0)) return "face merge: max_offset_m and max_gap_m must be >= 0";
-  if (!(face_band_m >= 0.0 && face_min_length_m >= 0.0 && face_min_fraction >= 0.0 && face_min_fraction <= 1.0)) {
-    return "face merge: face_band_m, face_min_length_m must be >= 0 and face_min_fraction in [0, 1]";
+  if (!(face_band_m >= 0.0 && face_min_length_m >= 0.0 && face_min_fraction >= 0.0 && face_min_fraction <= 1.0 &&
+        face_upper_m >= 0.0)) {
+    return "face merge: face_band_m, face_min_length_m, face_upper_m must be >= 0 and face_min_fraction in [0, 1]";
   }
   return "";
 }
@@ -141,22 +142,34 @@ bool BusDetector::TrimToFace(std::vector<int>* cluster, const Detection& d) cons
   }
   const Eigen::Vector2d c = d.box.center_m.head<2>(), u = d.box.LengthAxis(), v = d.box.WidthAxis();
   if (std::abs(c.dot(u)) > 0.5 * d.box.length_m) return false;  // not a side view: an end face may be seen
-  // The face: the most populated 0.1 m band across the box.
+  // The face: the most populated 0.1 m band across the box, over the points
+  // above face_upper_m (above a car or a person in front), or all of them.
   constexpr double kBin = 0.1;
+  constexpr int kMinUpper = 30;
   const int bins = static_cast<int>(std::ceil(d.box.width_m / kBin)) + 1;
-  std::vector<int> count(static_cast<size_t>(bins), 0);
+  std::vector<int> count(static_cast<size_t>(bins), 0), upper_count(static_cast<size_t>(bins), 0);
   const double v0 = (c - 0.5 * d.box.width_m * v).dot(v);
+  const double upper_z = d.ground_z_m + m.face_upper_m;
+  int upper = 0;
   for (int i : *cluster) {
     const int b = static_cast<int>((objects_[i].head<2>().cast<double>().dot(v) - v0) / kBin);
-    ++count[static_cast<size_t>(std::clamp(b, 0, bins - 1))];
+    const size_t k = static_cast<size_t>(std::clamp(b, 0, bins - 1));
+    ++count[k];
+    if (m.face_upper_m > 0.0 && objects_[i].z() >= upper_z) ++upper_count[k], ++upper;
   }
-  const int mode = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+  const bool by_upper = upper >= kMinUpper;
+  const std::vector<int>& counted = by_upper ? upper_count : count;
+  const int mode = static_cast<int>(std::max_element(counted.begin(), counted.end()) - counted.begin());
   const double face = v0 + (mode + 0.5) * kBin;
   std::vector<int> kept;
+  int kept_counted = 0;
   for (int i : *cluster) {
-    if (std::abs(objects_[i].head<2>().cast<double>().dot(v) - face) <= m.face_band_m) kept.push_back(i);
+    if (std::abs(objects_[i].head<2>().cast<double>().dot(v) - face) > m.face_band_m) continue;
+    kept.push_back(i);
+    kept_counted += !by_upper || objects_[i].z() >= upper_z;
   }
-  if (kept.size() == cluster->size() || kept.size() < m.face_min_fraction * static_cast<double>(cluster->size())) return false;
+  const int total = by_upper ? upper : static_cast<int>(cluster->size());
+  if (kept.size() == cluster->size() || kept_counted < m.face_min_fraction * static_cast<double>(total)) return false;
   *cluster = std::move(kept);
   return true;
 }

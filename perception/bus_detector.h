@@ -27,10 +27,13 @@ namespace skygraph::perception {
 // vehicle itself).
 //
 // The other way round, a face seen from the side with something standing
-// next to it in one cluster (a pedestrian at a bus stop, a pole): the face
-// is the most populated band across the box; points farther than
+// next to it in one cluster (a pedestrian at a bus stop, a pole, a car
+// parked in front of the bus): the face is the most populated band across
+// the box, counted over the points at least face_upper_m above the ground
+// (above cars and people, so a dense car side in front does not win; over
+// all points when fewer than 30 are that high); points farther than
 // face_band_m from it are not the face and are left out of the cluster
-// (when the face holds at least face_min_fraction of the points).
+// (when the face holds at least face_min_fraction of the points counted).
 struct FaceMergeOptions {
   double max_yaw_deg = 6.0;     // directions of the pieces differ by at most this, degrees
   double max_offset_m = 0.4;    // their faces nearer the sensor are at most this apart across, metres
@@ -38,6 +41,7 @@ struct FaceMergeOptions {
   double face_band_m = 0.35;    // a side face seen with clutter: its points are within this of its band, metres (0: off)
   double face_min_length_m = 4.0;   // ... for clusters at least this long, metres
   double face_min_fraction = 0.6;   // ... holding at least this fraction of the points
+  double face_upper_m = 1.8;        // ... the band found among the points this high above the ground, metres (0: all points)
   std::string Validate() const;
 };
 

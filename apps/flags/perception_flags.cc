@@ -225,6 +225,8 @@ const FlagGroup<FaceMergeOptions>& FaceMergeFlags() {
                 &F::face_band_m),
           Field("face_min_length_m", "... for clusters at least this long, metres", &F::face_min_length_m),
           Field("face_min_fraction", "... holding at least this fraction of the points", &F::face_min_fraction),
+          Field("face_upper_m", "... the band found among the points this high above the ground (above a car or a "
+                "person in front), metres (0: all points)", &F::face_upper_m),
       });
   return group;
 }

@@ -52,15 +52,23 @@ std::map<std::string, std::vector<TrueVehicle>> ReadObjects(const std::string& p
   return out;
 }
 
-Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const std::string& dir, bool side_only) {
+// extra: scenario flags applied over the file's ("vehicle=car,101,3.8,0").
+Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const std::string& dir, bool side_only,
+                          const std::vector<std::string>& extra = {},
+                          const perception::DetectorOptions& detector_options = perception::DetectorOptions(),
+                          bool expect_found = true) {
   auto o = ReadScenarioFile(std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/" + scenario);
   EXPECT_TRUE(o.ok()) << o.message();
   ScenarioOptions options = o.value();
   options.duration_s = duration_s;
+  for (const std::string& flag : extra) {
+    const Status st = ApplyScenarioFlag(flag, "extra: ", 0, &options);
+    EXPECT_TRUE(st.ok()) << st.message();
+  }
   auto report = SimulateLog(options, dir);
   EXPECT_TRUE(report.ok()) << report.message();
   const auto objects = ReadObjects(dir + "/sim/objects.csv");
-  perception::BusDetector detector{perception::DetectorOptions()};
+  perception::BusDetector detector{detector_options};
   Outcome out;
   const int num_scans = static_cast<int>(std::floor(options.duration_s * options.lidar_rate_hz + 1e-9));
   for (int j = 0; j < num_scans; j += options.lidar_keep_every) {
@@ -97,7 +105,8 @@ Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const 
         }
       }
       const bool side_view = std::abs(c_lidar.x()) < 0.5 * options.bus_size_m.x();
-      if (side_view || !side_only) {
+      if (!expect_found) {
+      } else if (side_view || !side_only) {
         EXPECT_TRUE(found) << scenario << " scan " << j << ": bus with " << v.visible_points
                            << " visible points at lidar (" << c_lidar.x() << ", " << c_lidar.y()
                            << ") not detected (" << result.NumBuses() << " buses detected); nearest cluster: " << nearest;
@@ -132,6 +141,28 @@ TEST(SimulatedScans, BusAtTheStopIsDetectedInEveryScan) {
   EXPECT_EQ(o.scans_with_visible_bus, 10);
   EXPECT_EQ(o.detected, o.scans_with_visible_bus);
   EXPECT_EQ(o.false_buses, 0);
+}
+
+// A car parked between the sensor and the bus, 0.2 m in front of its face:
+// one cluster with the bus. Its near side is the densest band of the
+// cluster; the bus face is found among the points above the car, the car is
+// trimmed off, and the bus is where it is (not pulled 2 m towards the sensor
+// by the car, a false bus with a wrong box, as when the band is counted
+// over all points: face_upper_m = 0).
+TEST(SimulatedScans, CarParkedInFrontOfTheBusIsTrimmedOff) {
+  // A tripod, 1.87 m high; the car's near side 0.6 m from it, the bus face 2.7 m.
+  const std::vector<std::string> car = {"rig_vehicle=none", "rig_lateral_m=2.09", "lidar_height_m=1.87",
+                                        "vehicle=car,100,3.6,0"};
+  const Outcome o = SimulateAndDetect("busstop_static.flags", 3.0, ::testing::TempDir() + "/sim_perception_car", false, car);
+  EXPECT_EQ(o.scans_with_visible_bus, 3);
+  EXPECT_EQ(o.detected, o.scans_with_visible_bus);
+  EXPECT_EQ(o.false_buses, 0);
+  perception::DetectorOptions all_points;
+  all_points.merge.face_upper_m = 0.0;
+  const Outcome before = SimulateAndDetect("busstop_static.flags", 3.0, ::testing::TempDir() + "/sim_perception_car0",
+                                           false, car, all_points, false);
+  EXPECT_EQ(before.scans_with_visible_bus, 3);
+  EXPECT_EQ(before.detected, 0);  // a bus box 2.3 m nearer than the bus (within 4 m: not counted as false)
 }
 
 TEST(SimulatedScans, BusesInTrafficAreDetectedWhenVisible) {
