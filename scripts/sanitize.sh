@@ -32,6 +32,12 @@ SLOW_TESTS+='|LongLog\.|Report\.(Chromium|TableThree|SelfContained)|BatchSolver\
 # and 16 s); BatchSolver.OneSegmentLongerThanTheLogIsTheBatch, NoPrior... and
 # the SweepLocal tests keep that code under the sanitizers.
 SLOW_TESTS+='|BatchSolver\.Segments(HoldOneSegment|WithoutOverlap)|SweepEngines\.(LocalAndParallel|SlurmArray)'
+# The fourth: the CI run of main 3bc183b took 25 min 14 s; its slowest
+# sanitized test was the last experiment report test (65 s: a 60 s bus-stop
+# experiment with the exclusion sweep under ASan). The report library's
+# charts and page helpers stay under the sanitizers in the SweepReport tests;
+# the experiment page's own tables are tested in the Release run only.
+SLOW_TESTS+='|Report\.TableTwoEqualsSummaryJson'
 exclude=(-E "$SLOW_TESTS")
 options=()
 for arg in "$@"; do
