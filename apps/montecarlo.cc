@@ -58,7 +58,7 @@ constexpr const char* kMissesHeader =
 
 // A free-text field of misses.csv: its commas become semicolons (every
 // field stays unquoted, for awk and cut).
-std::string CsvField(std::string s) {
+std::string UnquotedField(std::string s) {
   std::replace(s.begin(), s.end(), ',', ';');
   std::replace(s.begin(), s.end(), '\n', ' ');
   return s;
@@ -366,10 +366,9 @@ class SceneRun {
     }());
     if (!marker.ok()) return marker.status();
     const std::vector<LidarScanEntry>& scans = marker.value()->scans();
-    const std::string misses_path = dir + "/misses.csv";
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> misses(std::fopen(misses_path.c_str(), "w"), &std::fclose);
-    if (misses == nullptr) return Status::Error(misses_path + ": cannot write");
-    std::fprintf(misses.get(), "%s\n", kMissesHeader);
+    auto misses = OutputFile::Open(dir + "/misses.csv");
+    if (!misses.ok()) return misses.status();
+    std::fprintf(misses.value()->get(), "%s\n", kMissesHeader);
     for (size_t i = 0; i < scans.size(); ++i) {
       auto det = marker.value()->Detections(i);
       if (!det.ok()) return det.status();
@@ -378,10 +377,10 @@ class SceneRun {
       const std::vector<TruthVehicle> none;
       const bool rig_moving = scene.Rig(scans[i].time - start).speed_mps > kMovingSpeed_mps;
       ScoreDetections(*det.value(), it == objects->end() ? none : it->second.vehicles, rig_moving, scan_name,
-                      misses.get(), &r);
+                      misses.value()->get(), &r);
       ++r.scans;
     }
-    if (std::ferror(misses.get()) != 0) return Status::Error(misses_path + ": write error");
+    if (Status closed = misses.value()->Close(); !closed.ok()) return closed;
     r.detect_s = Seconds(t0, Clock::now());
     sum_->scans += r.scans;
     sum_->false_buses += r.false_buses;
@@ -531,11 +530,11 @@ class SceneRun {
     if (d != nullptr) {
       std::fprintf(f, "%d,%.3f,%.3f,%.2f,%.2f,%.2f,%.2f,%s,", d->points, d->box.center_m.x(), d->box.center_m.y(),
                    d->box.length_m, d->box.width_m, d->box.height_m, d->box.TopZ() - d->ground_z_m,
-                   CsvField(d->view.Describe()).c_str());
+                   UnquotedField(d->view.Describe()).c_str());
     } else {
       std::fprintf(f, ",,,,,,,,");
     }
-    std::fprintf(f, "%s\n", CsvField(reason).c_str());
+    std::fprintf(f, "%s\n", UnquotedField(reason).c_str());
   }
 
   void ScoreDetections(const perception::DetectionResult& det, const std::vector<TruthVehicle>& truth, bool rig_moving,

@@ -105,12 +105,11 @@ Outcome SimulateAndDetect(const std::string& scenario, double duration_s, const 
         }
       }
       const bool side_view = std::abs(c_lidar.x()) < 0.5 * options.bus_size_m.x();
-      if (!expect_found) {
-      } else if (side_view || !side_only) {
+      if (expect_found && (side_view || !side_only)) {
         EXPECT_TRUE(found) << scenario << " scan " << j << ": bus with " << v.visible_points
                            << " visible points at lidar (" << c_lidar.x() << ", " << c_lidar.y()
                            << ") not detected (" << result.NumBuses() << " buses detected); nearest cluster: " << nearest;
-      } else if (!found) {
+      } else if (expect_found && !found) {
         std::cout << scenario << " scan " << j << ": bus seen end-on at lidar (" << c_lidar.x() << ", "
                   << c_lidar.y() << ") with " << v.visible_points << " points not detected; nearest cluster: " << nearest
                   << "\n";
