@@ -21,6 +21,7 @@ class WindowSolveMode : public SolveMode {
   bool has_dynamics() const override { return true; }
   const Eigen::Vector3d& position() const override { return init_.position(); }
   std::optional<TdcpStats> tdcp_stats() const override { return window_.tdcp_stats(); }
+  std::optional<int> prior_resets() const override { return window_.prior_resets(); }
 
  private:
   ChainedSnapshotSolver init_;
@@ -38,6 +39,7 @@ class BatchSolveMode : public SolveMode {
   bool has_dynamics() const override { return true; }
   const Eigen::Vector3d& position() const override { return init_.position(); }
   std::optional<TdcpStats> tdcp_stats() const override { return batch_.tdcp_stats(); }
+  std::optional<int> prior_resets() const override { return batch_.prior_resets(); }
   // Measurement sets held now (BatchSolver::HeldSets).
   int held_sets() const { return batch_.HeldSets(); }
 

@@ -56,6 +56,7 @@ Result<ModeSummary> ModeRun::Finish() {
   }
   ModeSummary summary = stats_.Summary(name_);
   summary.tdcp = mode_->tdcp_stats();
+  summary.prior_resets = mode_->prior_resets();
   return summary;
 }
 

@@ -23,6 +23,7 @@ nlohmann::ordered_json ModeJson(const ModeSummary& m, bool has_truth) {
     j["pct_3d_below_30m"] = m.pct_3d_below_30m;
     j["pct_3d_above_40m"] = m.pct_3d_above_40m;
   }
+  if (m.prior_resets) j["prior_resets"] = *m.prior_resets;
   if (m.tdcp) {
     const TdcpStats& t = *m.tdcp;
     nlohmann::ordered_json slips = nlohmann::ordered_json::object();

@@ -34,6 +34,7 @@ struct ModeSummary {
   double pct_3d_below_30m = 0.0;
   double pct_3d_above_40m = 0.0;
   double time_s = 0.0;            // solver time of this mode
+  std::optional<int> prior_resets;  // graph modes: the window's marginal prior dropped as inconsistent
   std::optional<TdcpStats> tdcp;  // graph modes: carrier-phase pairs and cycle slips (summary.json "tdcp")
 };
 

@@ -56,6 +56,8 @@ class SolveMode {
   virtual const Eigen::Vector3d& position() const = 0;
   // Graph modes: the carrier-phase pairs and cycle slips so far (after Finish: of the run).
   virtual std::optional<TdcpStats> tdcp_stats() const { return std::nullopt; }
+  // Graph modes: times the window dropped its marginal prior as inconsistent (summary.json "prior_resets").
+  virtual std::optional<int> prior_resets() const { return std::nullopt; }
 };
 
 // The names SolveConfig::modes accepts, in the order of the documentation.

@@ -66,6 +66,13 @@ std::string GraphOptions::Validate() const {
   if (window_epochs < 1) return "graph: window_epochs must be at least 1";
   if (!(relinearize_m > 0.0)) return "graph: relinearize_m must be positive";
   if (max_relinearizations < 0) return "graph: max_relinearizations must be non-negative";
+  if (prior_reset_epochs < 0) return "graph: prior_reset_epochs must be >= 0 (0: never)";
+  if (!(prior_reset_fraction > 0.0 && prior_reset_fraction <= 1.0)) {
+    return "graph: prior_reset_fraction must be in (0, 1]";
+  }
+  if (!(prior_reset_sigmas > 0.0) || !std::isfinite(prior_reset_sigmas)) {
+    return "graph: prior_reset_sigmas must be a finite number > 0";
+  }
   if (max_solver_iterations < 1) return "graph: max_solver_iterations must be at least 1";
   if (!(solver_step_tolerance_m >= 0.0) || !std::isfinite(solver_step_tolerance_m)) {
     return "graph: solver_step_tolerance_m must be a finite number >= 0";

@@ -67,6 +67,17 @@ struct GraphOptions {
   double init_position_sigma_m = 0.0;     // prior on the first epoch's position at its snapshot fix (0: none), m
   int window_epochs = 10;                 // window: epochs in the sliding window (1: snapshot-like)
   bool marginalize = true;                // window: marginalise the oldest epoch (false: drop it)
+  // window: the marginal prior is dropped (the window's epochs solved again
+  // from the start priors) when, in prior_reset_epochs consecutive epochs,
+  // more than prior_reset_fraction of the newest epoch's pseudoranges are
+  // beyond prior_reset_sigmas sigmas at the window's estimate and at most
+  // 1 - prior_reset_fraction at the epoch's snapshot fix: the prior holds an
+  // estimate that the measurements, agreeing among themselves, no longer
+  // support (a biased start, a model that changed), which a redescending
+  // loss would otherwise keep for good.
+  int prior_reset_epochs = 10;            // 0: never
+  double prior_reset_fraction = 0.6;      // of the newest epoch's used pseudoranges
+  double prior_reset_sigmas = 3.0;        // |residual| / sigma
   bool smoothed_output = false;           // window: report each epoch when it leaves the window (lag N-1)
   double relinearize_m = 20.0;            // rebuild an epoch's geometry when its estimate moved more than this, m
   int max_relinearizations = 3;           // per solve (window) or per batch

@@ -886,8 +886,44 @@ std::vector<GraphEpochSolution> WindowSolver::AddEpoch(const MeasurementSet& set
     core_.Prepare(newest, window_.size() >= 2 ? window_[window_.size() - 2].get() : nullptr);
     Solve();
   }
+  const GraphOptions& o = core_.options();
+  if (o.prior_reset_epochs > 0 && prior_) {
+    // The window's estimate leaves most pseudoranges far off, and the
+    // epoch's own snapshot fix explains most of them: the measurements
+    // agree with each other and not with the prior (in an urban canyon,
+    // where NLOS leaves both far off, the prior is kept).
+    const bool inconsistent = newest->snapshot.usable &&
+                              OutlierFraction(*newest, nullptr) > o.prior_reset_fraction &&
+                              OutlierFraction(*newest, &newest->snapshot) <= 1.0 - o.prior_reset_fraction;
+    inconsistent_epochs_ = inconsistent ? inconsistent_epochs_ + 1 : 0;
+    if (inconsistent_epochs_ >= o.prior_reset_epochs) {
+      // The prior disagrees with the last epochs' measurements: drop it, as
+      // when an epoch cannot be marginalised, and solve the window again.
+      prior_.reset();
+      Node* front = window_.front().get();
+      front->start = true;
+      front->start_drift = front->drift[0];
+      inconsistent_epochs_ = 0;
+      ++prior_resets_;
+      Solve();
+    }
+  } else {
+    inconsistent_epochs_ = 0;
+  }
   if (!core_.options().smoothed_output) out.push_back(core_.Report(*newest));
   return out;
+}
+
+double WindowSolver::OutlierFraction(const Node& node, const EpochSolution* at) const {
+  if (node.pr.empty()) return 0.0;
+  const Eigen::Vector3d p = at != nullptr ? at->pos_ecef_m : Eigen::Vector3d(node.pos[0], node.pos[1], node.pos[2]);
+  int beyond = 0;
+  for (const Node::Pseudorange& pr : node.pr) {
+    const double clock = at != nullptr ? at->clock_m[pr.group] : node.clock[pr.group];
+    const double r = pr.corrected_m - ((pr.sat_m - p).norm() + clock);
+    if (!(std::abs(r) <= core_.options().prior_reset_sigmas * pr.sigma_m)) ++beyond;
+  }
+  return static_cast<double>(beyond) / node.pr.size();
 }
 
 std::vector<GraphEpochSolution> WindowSolver::Flush() {

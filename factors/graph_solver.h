@@ -184,9 +184,14 @@ class WindowSolver {
   // Nodes in the window now.
   int size() const { return static_cast<int>(window_.size()); }
   const TdcpStats& tdcp_stats() const { return tdcp_stats_; }
+  // Times the marginal prior was dropped as inconsistent (GraphOptions::prior_reset_epochs).
+  int prior_resets() const { return prior_resets_; }
 
  private:
   void Solve();
+  // The fraction of a node's used pseudoranges beyond prior_reset_sigmas at
+  // its estimate (at == nullptr) or at a snapshot fix and its clocks (0 without any).
+  double OutlierFraction(const graph_internal::Node& node, const EpochSolution* at) const;
   void RemoveOldest(std::vector<GraphEpochSolution>* out);
   void Restart(std::vector<GraphEpochSolution>* out);
 
@@ -196,6 +201,8 @@ class WindowSolver {
   bool archive_ = false;
   int nodes_added_ = 0;
   TdcpStats tdcp_stats_;
+  int inconsistent_epochs_ = 0;  // consecutive epochs over prior_reset_fraction
+  int prior_resets_ = 0;
   std::vector<std::unique_ptr<graph_internal::Node>> archived_;
 };
 
@@ -226,6 +233,7 @@ class BatchSolver {
                                         TdcpStats* tdcp_stats = nullptr) const;
   const GraphOptions& options() const { return options_; }
   const TdcpStats& tdcp_stats() const { return window_.tdcp_stats(); }
+  int prior_resets() const { return window_.prior_resets(); }  // of the initialising window pass
   // Measurement sets held now: the nodes waiting for their segment and those
   // of the window pass. With segments at most N + max(M, 1) + window_epochs.
   int HeldSets() const { return static_cast<int>(nodes_.size()) + window_.size(); }

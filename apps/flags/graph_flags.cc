@@ -10,6 +10,13 @@ const FlagGroup<GraphOptions>& GraphFlags() {
           Field("window_epochs", "window modes: epochs in the sliding window", &G::window_epochs),
           Field("marginalize", "window modes: marginalise the oldest epoch into a prior (false: drop it)",
                 &G::marginalize),
+          Field("prior_reset_epochs",
+                "window and fgo modes: drop the window's marginal prior after this many consecutive epochs in which "
+                "more than --prior_reset_fraction of the pseudoranges are beyond --prior_reset_sigmas (0: never)",
+                &G::prior_reset_epochs),
+          Field("prior_reset_fraction", "window and fgo modes: see --prior_reset_epochs", &G::prior_reset_fraction),
+          Field("prior_reset_sigmas", "window and fgo modes: see --prior_reset_epochs, |residual| / sigma",
+                &G::prior_reset_sigmas),
           Field("smoothed",
                 "window modes: report each epoch when it leaves the window (lag window_epochs-1) instead of in "
                 "real time",

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "core/constants.h"
+#include "core/geodesy.h"
 #include "core/snapshot_solver.h"
 #include "factors/graph_solver.h"
 #include "test/factors/synthetic_drive.h"
@@ -262,6 +263,64 @@ TEST(WindowSolver, TdcpTightensTheTrackAndRejectsSlips) {
   EXPECT_LT(Rms3d(r_slip, slipped), 1.1 * e_on);
 }
 
+// A biased start is not kept for good: for the first 15 epochs every
+// pseudorange says the receiver is 12 m east and 5 m up of where it is (a
+// model that was wrong at first, as the ionosphere of --iono=auto before
+// its calibration converges). The carrier phase (TDCP) ties the epochs, so
+// the marginal prior carries that position on, and the Cauchy loss then
+// takes every later, correct pseudorange for an outlier: without the prior
+// check the window stays metres off to the end; with it (the default) the
+// prior is dropped within a few epochs and the window follows the
+// measurements again.
+TEST(WindowSolver, InconsistentPriorIsDropped) {
+  testing::DriveOptions d;
+  d.epochs = 90;
+  d.seed = 19;
+  d.phase_sigma_m = 0.003;
+  Log log;
+  log.drive = testing::MakeDrive(d);
+  for (int k = 0; k < 15; ++k) {
+    DriveEpoch& e = log.drive[k];
+    const Eigen::Matrix3d enu = RotationEnuFromEcef(EcefToLlh(e.pos_m));
+    const Eigen::Vector3d offset = enu.transpose() * Eigen::Vector3d(12.0, 0.0, 5.0);
+    for (Measurement& m : e.set.meas) {
+      const Eigen::Vector3d u = (m.sat_state.pos_ecef_m - e.pos_m).normalized();
+      m.pseudorange_m -= u.dot(offset);
+    }
+  }
+  Snapshots(&log);
+  GraphOptions kept;
+  kept.prior_reset_epochs = 0;
+  const GraphOptions checked;  // the defaults
+  const NavData nav;
+  std::vector<GraphEpochSolution> r_kept = RunWindow(kept, log), r_checked;
+  WindowSolver w(checked, nav, testing::VacuumOptions());
+  for (size_t i = 0; i < log.sets.size(); ++i) {
+    for (auto& s : w.AddEpoch(log.sets[i], log.snapshots[i])) r_checked.push_back(s);
+  }
+  ASSERT_EQ(r_kept.size(), log.sets.size());
+  ASSERT_EQ(r_checked.size(), log.sets.size());
+  auto tail_rms = [&](const std::vector<GraphEpochSolution>& r) {
+    double sq = 0.0;
+    for (int k = 60; k < d.epochs; ++k) sq += (r[k].sol.pos_ecef_m - log.drive[k].pos_m).squaredNorm();
+    return std::sqrt(sq / (d.epochs - 60));
+  };
+  const double e_kept = tail_rms(r_kept), e_checked = tail_rms(r_checked);
+  std::printf("biased start: epochs 60-89 RMS %.3f m with the prior kept, %.3f m with the check (%d resets)\n",
+              e_kept, e_checked, w.prior_resets());
+  EXPECT_GT(e_kept, 3.0);
+  EXPECT_LT(e_checked, 1.0);
+  EXPECT_GE(w.prior_resets(), 1);
+  EXPECT_LE(w.prior_resets(), 3);
+  // Unbiased, the same drive never drops its prior.
+  Log clean;
+  clean.drive = testing::MakeDrive(d);
+  Snapshots(&clean);
+  WindowSolver wc(checked, nav, testing::VacuumOptions());
+  for (size_t i = 0; i < clean.sets.size(); ++i) wc.AddEpoch(clean.sets[i], clean.snapshots[i]);
+  EXPECT_EQ(wc.prior_resets(), 0);
+}
+
 TEST(WindowSolver, MotionAutoFindsTheStop) {
   // 10 m/s, standing from epoch 30 to 59, then driving again.
   testing::DriveOptions d;
@@ -500,6 +559,17 @@ TEST(GraphOptions, DefaultIsValidAndChecksFields) {
   EXPECT_EQ(o.Validate(), "");
   o.fgo_segment_epochs = 0;
   o.fgo_segment_overlap_epochs = 60;  // no segments: the overlap is not used
+  EXPECT_EQ(o.Validate(), "");
+  o.prior_reset_epochs = -1;
+  EXPECT_EQ(o.Validate(), "graph: prior_reset_epochs must be >= 0 (0: never)");
+  o.prior_reset_epochs = 0;
+  EXPECT_EQ(o.Validate(), "");
+  o.prior_reset_fraction = 0.0;
+  EXPECT_EQ(o.Validate(), "graph: prior_reset_fraction must be in (0, 1]");
+  o.prior_reset_fraction = 0.6;
+  o.prior_reset_sigmas = std::nan("");
+  EXPECT_EQ(o.Validate(), "graph: prior_reset_sigmas must be a finite number > 0");
+  o.prior_reset_sigmas = 3.0;
   EXPECT_EQ(o.Validate(), "");
   RobustLoss loss;
   EXPECT_TRUE(ParseRobustLoss("huber", &loss));

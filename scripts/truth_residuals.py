@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""Pseudorange residuals at the truth, from a skygraph_solve run.
+
+Usage:
+  skygraph_solve ... --truth=FILE --modes=MODE --sat_csv=true --out=DIR
+  scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv]
+
+For every used satellite of every epoch with truth, the residual at the
+solution (MODE_sats.csv `residual_m`) is moved to the truth position along the
+line of sight: r_truth = r - u . e, with u the unit vector to the satellite in
+ENU (from its azimuth and elevation) and e the solution's ENU error
+(MODE.csv `error_e_m,error_n_m,error_v_m`). A metre of position changes a
+20,000 km range by u . e to within 1e-7 m per metre squared, so this is the
+residual that the satellite would have at the truth with the mode's clock.
+The receiver clock at the truth is then taken per epoch and system as the
+median of the lower half of those residuals (NLOS delays are positive, so
+the smallest residuals are the line-of-sight ones), and subtracted.
+
+Prints the mode's mean and standard deviation of the east, north and up
+error, then, by elevation band and by C/N0 band, the count, the median and the
+90th percentile of the residual at the truth and the fraction beyond 5 m and
+15 m, and the mean of the residuals within 5 m (the "clean" ones: a trend
+with elevation there is a vertical offset between the measurements and the
+truth, not NLOS). With --write, writes a --nlos_file of every satellite-epoch
+whose residual at the truth exceeds --oracle_m in magnitude: an oracle that
+no detector can beat, for bounding what NLOS exclusion can give
+(docs/factor_graph.md, "What bounds the HK drive").
+"""
+import argparse
+import collections
+import csv
+import math
+import os
+import statistics
+import sys
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dir")
+    ap.add_argument("mode")
+    ap.add_argument("--oracle_m", type=float, default=5.0)
+    ap.add_argument("--write", default="")
+    a = ap.parse_args()
+    sol_path = os.path.join(a.dir, a.mode + ".csv")
+    sats_path = os.path.join(a.dir, a.mode + "_sats.csv")
+    for p in (sol_path, sats_path):
+        if not os.path.exists(p):
+            sys.exit(f"truth_residuals: {p}: no such file (run skygraph_solve with --truth and --sat_csv=true)")
+    err = {}
+    week = {}
+    with open(sol_path) as f:
+        for r in csv.DictReader(f):
+            if r.get("error_e_m", "") == "" or r.get("usable") != "1":
+                continue
+            err[r["gps_tow_s"]] = (float(r["error_e_m"]), float(r["error_n_m"]), float(r["error_v_m"]))
+            week[r["gps_tow_s"]] = r["gps_week"]
+    if not err:
+        sys.exit(f"truth_residuals: {sol_path}: no epoch with a truth error")
+    for k, name in enumerate(("east", "north", "up")):
+        x = [e[k] for e in err.values()]
+        print(f"{a.mode} {name} error: mean {statistics.mean(x):.2f} m, std {statistics.pstdev(x):.2f} m "
+              f"over {len(x)} epochs")
+    by_epoch = collections.defaultdict(list)
+    with open(sats_path) as f:
+        for r in csv.DictReader(f):
+            t = r["gps_tow_s"]
+            if r["used"] != "1" or t not in err:
+                continue
+            e, n, v = err[t]
+            az = math.radians(float(r["azimuth_deg"]))
+            el = math.radians(float(r["elevation_deg"]))
+            u = (math.sin(az) * math.cos(el), math.cos(az) * math.cos(el), math.sin(el))
+            res = float(r["residual_m"]) - (u[0] * e + u[1] * n + u[2] * v)
+            by_epoch[t].append((r["sat"], float(r["elevation_deg"]), float(r["cn0_dbhz"]), res))
+    rows = []  # (tow, sat, elevation, cn0, residual at the truth less the clock)
+    for t, sats in by_epoch.items():
+        for system in sorted(set(s[0][0] for s in sats)):
+            group = [s for s in sats if s[0][0] == system]
+            if len(group) < 2:
+                continue
+            low = sorted(s[3] for s in group)[: (len(group) + 1) // 2]
+            clock = statistics.median(low)
+            rows += [(t, s[0], s[1], s[2], s[3] - clock) for s in group]
+    print(f"{len(rows)} satellite-epochs at {len(by_epoch)} epochs with truth ({a.mode})")
+
+    def table(title, index, bands):
+        print(f"{title:>12} {'n':>6} {'median':>7} {'p90':>7} {'>5m':>5} {'>15m':>5} {'clean mean':>10}")
+        for lo, hi in bands:
+            r = sorted(x[4] for x in rows if lo <= x[index] < hi)
+            if not r:
+                continue
+            clean = [x for x in r if abs(x) < 5.0]
+            print(f"{f'{lo:g}-{hi:g}':>12} {len(r):6d} {r[len(r) // 2]:7.2f} {r[9 * len(r) // 10]:7.2f} "
+                  f"{sum(x > 5 for x in r) / len(r):5.2f} {sum(x > 15 for x in r) / len(r):5.2f} "
+                  f"{(sum(clean) / len(clean) if clean else float('nan')):10.2f}")
+
+    table("elevation", 2, [(0, 20), (20, 30), (30, 40), (40, 50), (50, 60), (60, 70), (70, 91)])
+    table("C/N0", 3, [(0, 25), (25, 30), (30, 35), (35, 40), (40, 45), (45, 99)])
+    if a.write:
+        marked = 0
+        with open(a.write, "w") as f:
+            f.write("gps_week,gps_tow_s,sat\n")
+            for t, sat, _, _, res in rows:
+                if abs(res) > a.oracle_m:
+                    f.write(f"{week[t]},{t},{sat}\n")
+                    marked += 1
+        print(f"{marked} satellite-epochs beyond {a.oracle_m:g} m written to {a.write}")
+
+
+if __name__ == "__main__":
+    main()
