@@ -1,0 +1,128 @@
+// scripts/truth_residuals.py (docs/factor_graph.md, "What bounds the HK
+// drive") on a simulated log, whose truth and NLOS are known exactly: a
+// 90 s bus stop with a bus blocking satellites, solved by ls with --sat_csv
+// (about 20 m off, so moving each residual to the truth is what is tested:
+// with the sign of that move flipped, 634 of 975 clean satellite-epochs are
+// marked and 132 of 269 delayed ones). The oracle marks (|residual at the truth| > 5 m) must hold
+// nearly every used satellite-epoch that the simulator delayed by more than
+// 15 m, and almost none whose simulated error is under 2 m. A missing input
+// stops the script with a message naming the file.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBin = std::string(SKYGRAPH_BINARY_DIR) + "/apps/";
+const std::string kScript = std::string(SKYGRAPH_SOURCE_DIR) + "/scripts/truth_residuals.py";
+
+int Shell(const std::string& command, const std::string& log) {
+  const int status = std::system((command + " > " + log + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream s(line);
+    std::string f;
+    while (std::getline(s, f, ',')) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+int Column(const std::vector<std::string>& header, const std::string& name) {
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == name) return static_cast<int>(i);
+  }
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+TEST(TruthResiduals, OracleMarksAreTheSimulatedDelays) {
+  const std::string dir = ::testing::TempDir() + "/truth_residuals";
+  const std::string log = dir + "/log", out = dir + "/out", marks = dir + "/marks.csv";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ASSERT_EQ(Shell(kBin + "skygraph_simulate --scenario=" + std::string(SKYGRAPH_SOURCE_DIR) +
+                    "/config/scenarios/busstop_static.flags --set='duration_s=90|lidar=false' --out=" + log,
+                dir + "/simulate.txt"),
+            0)
+      << ReadAll(dir + "/simulate.txt");
+  ASSERT_EQ(Shell(kBin + "skygraph_solve --log=" + log + " --modes=ls --sat_csv=true --quiet --out=" + out,
+                dir + "/solve.txt"),
+            0)
+      << ReadAll(dir + "/solve.txt");
+  ASSERT_EQ(Shell("python3 " + kScript + " " + out + " ls --oracle_m=5 --write=" + marks, dir + "/script.txt"), 0)
+      << ReadAll(dir + "/script.txt");
+  const std::string printed = ReadAll(dir + "/script.txt");
+  EXPECT_NE(printed.find("ls up error: mean"), std::string::npos) << printed;
+  EXPECT_NE(printed.find("clean mean"), std::string::npos) << printed;
+
+  std::set<std::string> marked;  // "tow,sat"
+  const auto mark_rows = ReadCsv(marks);
+  ASSERT_FALSE(mark_rows.empty());
+  EXPECT_EQ(mark_rows[0], (std::vector<std::string>{"gps_week", "gps_tow_s", "sat"}));
+  for (size_t i = 1; i < mark_rows.size(); ++i) marked.insert(mark_rows[i][1] + "," + mark_rows[i][2]);
+  std::set<std::string> used;
+  const auto sats = ReadCsv(out + "/ls_sats.csv");
+  ASSERT_GT(sats.size(), 1u);
+  const int s_tow = Column(sats[0], "gps_tow_s"), s_sat = Column(sats[0], "sat"), s_used = Column(sats[0], "used");
+  for (size_t i = 1; i < sats.size(); ++i) {
+    if (sats[i][s_used] == "1") used.insert(sats[i][s_tow] + "," + sats[i][s_sat]);
+  }
+  const auto signals = ReadCsv(log + "/sim/signals.csv");
+  ASSERT_GT(signals.size(), 1u);
+  const int g_tow = Column(signals[0], "gps_tow_s"), g_sat = Column(signals[0], "sat"),
+            g_err = Column(signals[0], "pseudorange_error_m");
+  int delayed = 0, delayed_marked = 0, clean = 0, clean_marked = 0;
+  for (size_t i = 1; i < signals.size(); ++i) {
+    const auto& r = signals[i];
+    if (r.size() <= static_cast<size_t>(g_err) || r[g_err].empty()) continue;
+    const std::string key = r[g_tow] + "," + r[g_sat];
+    if (!used.count(key)) continue;
+    const double e = std::stod(r[g_err]);
+    if (e > 15.0) {
+      ++delayed;
+      delayed_marked += marked.count(key);
+    } else if (std::abs(e) < 2.0) {
+      ++clean;
+      clean_marked += marked.count(key);
+    }
+  }
+  std::printf("oracle marks: %d of %d used satellite-epochs delayed > 15 m, %d of %d within 2 m\n", delayed_marked,
+              delayed, clean_marked, clean);
+  ASSERT_GT(delayed, 20) << "the scene has no bus NLOS to find";
+  EXPECT_GE(delayed_marked, 0.95 * delayed);
+  EXPECT_LE(clean_marked, 0.05 * clean);
+
+  // A run without --sat_csv: the script names the missing file and fails.
+  fs::remove(out + "/ls_sats.csv");
+  EXPECT_NE(Shell("python3 " + kScript + " " + out + " ls", dir + "/missing.txt"), 0);
+  EXPECT_NE(ReadAll(dir + "/missing.txt").find(out + "/ls_sats.csv: no such file"), std::string::npos)
+      << ReadAll(dir + "/missing.txt");
+}
+
+}  // namespace
