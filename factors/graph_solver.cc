@@ -837,8 +837,7 @@ void WindowSolver::RemoveOldest(std::vector<GraphEpochSolution>* out) {
     if (core_.options().marginalize) prior = Marginalize(core_, prior_.get(), oldest, next);
     if (!prior) {
       // Dropping the old state: the next node restarts with the start priors.
-      next->start = true;
-      next->start_drift = next->drift[0];
+      next->RestartChain();
     }
     prior_ = std::move(prior);
   } else {
@@ -900,9 +899,7 @@ std::vector<GraphEpochSolution> WindowSolver::AddEpoch(const MeasurementSet& set
       // The prior disagrees with the last epochs' measurements: drop it, as
       // when an epoch cannot be marginalised, and solve the window again.
       prior_.reset();
-      Node* front = window_.front().get();
-      front->start = true;
-      front->start_drift = front->drift[0];
+      window_.front()->RestartChain();
       inconsistent_epochs_ = 0;
       ++prior_resets_;
       Solve();
@@ -910,7 +907,7 @@ std::vector<GraphEpochSolution> WindowSolver::AddEpoch(const MeasurementSet& set
   } else {
     inconsistent_epochs_ = 0;
   }
-  if (!core_.options().smoothed_output) out.push_back(core_.Report(*newest));
+  if (!o.smoothed_output) out.push_back(core_.Report(*newest));
   return out;
 }
 
@@ -1052,8 +1049,7 @@ void BatchSolver::Release(size_t node_count, bool marginalize, std::vector<Graph
       prior_ = Marginalize(core_, prior_.get(), node, next);
       if (!prior_ && next->linked) {
         // As the window does when it cannot marginalise: the next node restarts.
-        next->start = true;
-        next->start_drift = next->drift[0];
+        next->RestartChain();
       }
     } else {
       prior_.reset();

@@ -104,6 +104,12 @@ struct Node {
   bool static_link = false;  // motion auto: static model to the previous node (both stationary)
   double start_drift = 0.0;  // mean of the drift prior
   double since_pr_s = 0.0;   // time since the last node with pseudoranges (0 when this one has some)
+  // Makes this node the first of a graph segment: the start priors, the
+  // drift's at its present estimate (a prior dropped or not formed).
+  void RestartChain() {
+    start = true;
+    start_drift = drift[0];
+  }
   // Results.
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   int iterations = 0;

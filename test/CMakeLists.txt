@@ -73,7 +73,7 @@ skygraph_add_test(long_log_test SOURCES apps/long_log_test.cc LIBS nlohmann_json
 add_dependencies(long_log_test skygraph_solve skygraph_simulate)
 
 # scripts/truth_residuals.py against a simulated log's known delays (docs/factor_graph.md).
-skygraph_add_test(truth_residuals_test SOURCES apps/truth_residuals_test.cc LIBS)
+skygraph_add_test(truth_residuals_test SOURCES apps/truth_residuals_test.cc LIBS skygraph_core)
 add_dependencies(truth_residuals_test skygraph_solve skygraph_simulate)
 
 add_subdirectory(factors)

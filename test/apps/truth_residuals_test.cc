@@ -9,15 +9,17 @@
 // stops the script with a message naming the file.
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "core/file_util.h"
 
 namespace {
 
@@ -31,25 +33,12 @@ int Shell(const std::string& command, const std::string& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
+// Every row of a CSV file, fields as core/file_util's SplitFields gives them (empty ones kept).
 std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
   std::vector<std::vector<std::string>> rows;
   std::ifstream in(path);
   std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::stringstream s(line);
-    std::string f;
-    while (std::getline(s, f, ',')) fields.push_back(f);
-    if (!line.empty() && line.back() == ',') fields.emplace_back();
-    rows.push_back(fields);
-  }
+  while (std::getline(in, line)) rows.push_back(skygraph::SplitFields(line, ','));
   return rows;
 }
 
@@ -70,14 +59,14 @@ TEST(TruthResiduals, OracleMarksAreTheSimulatedDelays) {
                     "/config/scenarios/busstop_static.flags --set='duration_s=90|lidar=false' --out=" + log,
                 dir + "/simulate.txt"),
             0)
-      << ReadAll(dir + "/simulate.txt");
+      << skygraph::ReadWholeFile(dir + "/simulate.txt");
   ASSERT_EQ(Shell(kBin + "skygraph_solve --log=" + log + " --modes=ls --sat_csv=true --quiet --out=" + out,
                 dir + "/solve.txt"),
             0)
-      << ReadAll(dir + "/solve.txt");
+      << skygraph::ReadWholeFile(dir + "/solve.txt");
   ASSERT_EQ(Shell("python3 " + kScript + " " + out + " ls --oracle_m=5 --write=" + marks, dir + "/script.txt"), 0)
-      << ReadAll(dir + "/script.txt");
-  const std::string printed = ReadAll(dir + "/script.txt");
+      << skygraph::ReadWholeFile(dir + "/script.txt");
+  const std::string printed = skygraph::ReadWholeFile(dir + "/script.txt");
   EXPECT_NE(printed.find("ls up error: mean"), std::string::npos) << printed;
   EXPECT_NE(printed.find("clean mean"), std::string::npos) << printed;
 
@@ -121,8 +110,8 @@ TEST(TruthResiduals, OracleMarksAreTheSimulatedDelays) {
   // A run without --sat_csv: the script names the missing file and fails.
   fs::remove(out + "/ls_sats.csv");
   EXPECT_NE(Shell("python3 " + kScript + " " + out + " ls", dir + "/missing.txt"), 0);
-  EXPECT_NE(ReadAll(dir + "/missing.txt").find(out + "/ls_sats.csv: no such file"), std::string::npos)
-      << ReadAll(dir + "/missing.txt");
+  EXPECT_NE(skygraph::ReadWholeFile(dir + "/missing.txt").find(out + "/ls_sats.csv: no such file"), std::string::npos)
+      << skygraph::ReadWholeFile(dir + "/missing.txt");
 }
 
 }  // namespace
