@@ -42,12 +42,18 @@ Result<std::unique_ptr<LidarMarks>> LidarMarks::Open(const SolveConfig& config, 
   return marks;
 }
 
-Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
+void LidarMarks::Observe(MeasurementSet* set) {
   if (!IsPosition(position_)) {
     MeasurementSet copy = *set;
     const EpochSolution first = geometry_solver_.Solve(*nav_, measurement_, Eigen::Vector3d::Zero(), &copy);
     if (first.usable) position_ = first.pos_ecef_m;
   }
+  if (!IsPosition(position_)) return;
+  UpdateGeometry(position_, *nav_, measurement_, set);
+  marker_->Observe(set->time, MotionFromSet(*set, position_));  // position and Doppler velocity
+}
+
+Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
   if (!IsPosition(position_)) return Status::Ok();
   UpdateGeometry(position_, *nav_, measurement_, set);
   // The scan and its attitude first: a scan that cannot be read, or no
@@ -81,7 +87,7 @@ Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
     }
   }
   marks_.clear();
-  auto served = marker_->Mark(set, &marks_, MotionFromSet(*set, position_));  // position and Doppler velocity
+  auto served = marker_->MarkObserved(set, &marks_);
   if (!served.ok()) return served.status();
   if (served.value()) ++epochs_served_;
   if (served.value() && sky_) {

@@ -28,9 +28,15 @@ class LidarMarks {
   // the observation header's approximate position (zero when absent).
   static Result<std::unique_ptr<LidarMarks>> Open(const SolveConfig& config, const LogPaths& log,
                                                   const NavData& nav, const Eigen::Vector3d& start_ecef_m);
+  // The rig's motion at *set's epoch for the marker (its geometry is set
+  // from the antenna position first: the Doppler velocity needs it). An
+  // epoch without a position yet (no fix so far and no header position) gets
+  // its own snapshot solve, or is not observed. Every epoch is observed, in
+  // time order, before it is marked; with --lidar_track_lag_s the caller
+  // observes that far ahead of the epoch it marks.
+  void Observe(MeasurementSet* set);
   // Marks the satellites of *set (its geometry is set from the antenna
-  // position first). An epoch without a position yet (no fix so far and no
-  // header position) gets its own snapshot solve, or no marks. A scan that
+  // position first; no position yet: no marks). A scan that
   // cannot be read (missing, empty, malformed) or an epoch without attitude
   // (a gap in pose.csv, no static heading) leaves the epoch unmarked, counted
   // in *faults with a message naming the index row; so are the points a
@@ -42,6 +48,7 @@ class LidarMarks {
   void SeeFrom(const Eigen::Vector3d& fix_ecef_m);
   Status Close();  // nlos.csv, skyplot.csv, bus_edges.csv, boxes.csv
 
+  double lag_s() const { return marker_->options().track ? marker_->options().track_lag_s : 0.0; }
   int applied() const { return applied_; }             // satellite-epochs marked NLOS
   int epochs_served() const { return epochs_served_; }  // epochs a scan served
   int scans_detected() const { return marker_->scans_detected(); }

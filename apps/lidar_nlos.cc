@@ -14,6 +14,7 @@
 
 namespace skygraph {
 namespace {
+constexpr int kBackwardTrackId = 1000000;  // added to the ids of the backward pass's tracks
 
 std::string Trim(const std::string& s) {
   const size_t b = s.find_first_not_of(" \t\r");
@@ -50,6 +51,8 @@ std::string LidarNlosOptions::Validate() const {
   if (static_heading_deg && !std::isfinite(*static_heading_deg)) return "lidar nlos: static_heading_deg must be finite";
   if (!(course_min_speed_mps > 0.0)) return "lidar nlos: course_min_speed_mps must be > 0";
   if (!(look_face_margin_m > 0.0)) return "lidar nlos: look_face_margin_m must be > 0";
+  if (!(track_lag_s >= 0.0 && track_lag_s <= 60.0)) return "lidar nlos: track_lag_s must be in [0, 60] seconds";
+  if (track_lag_min_detections < 1) return "lidar nlos: track_lag_min_detections must be >= 1";
   for (const std::string& v : {detector.Validate(), tracker.Validate(), los.Validate()}) {
     if (!v.empty()) return v;
   }
@@ -348,11 +351,12 @@ Result<perception::RigAttitude> LidarNlosMarker::AttitudeAt(GpsTime t, std::stri
       return nearest->attitude;
     }
   }
-  if (course_rad_) {
+  const MotionSample* sample = SampleFor(t);
+  if (sample != nullptr && sample->course_rad) {
     // The course of the velocity (turning at its last rate while moving), held while stopped.
     perception::RigAttitude r;
-    r.heading_rad = *course_rad_ + (moving_ ? course_rate_radps_ * (t - motion_time_) : 0.0);
-    if (source != nullptr) *source = moving_ ? "course" : "held course";
+    r.heading_rad = *sample->course_rad + (sample->moving ? sample->course_rate_radps * (t - sample->time) : 0.0);
+    if (source != nullptr) *source = sample->moving ? "course" : "held course";
     return r;
   }
   if (static_heading_rad_) {
@@ -366,38 +370,51 @@ Result<perception::RigAttitude> LidarNlosMarker::AttitudeAt(GpsTime t, std::stri
                                                 "rig.flags has no --static_heading_deg");
 }
 
-void LidarNlosMarker::UpdateMotion(GpsTime t, const RigMotion& motion) {
+void LidarNlosMarker::Observe(GpsTime t, const RigMotion& motion) {
   if (motion.position_ecef_m && !origin_ecef_m_) {
     origin_ecef_m_ = *motion.position_ecef_m;
     R_enu_ecef_ = RotationEnuFromEcef(EcefToLlh(*motion.position_ecef_m));
   }
-  const Eigen::Vector3d v = motion.velocity_ecef_mps && origin_ecef_m_ ? Eigen::Vector3d(R_enu_ecef_ * *motion.velocity_ecef_mps)
-                                                                       : Eigen::Vector3d::Zero();
-  const double dt = have_motion_ ? t - motion_time_ : 0.0;
-  // Dead reckoning: smooth where the epochs' positions are not (metres of NLOS error).
-  if (have_motion_ && dt > 0.0 && dt <= 10.0) world_antenna_m_ += 0.5 * (velocity_enu_mps_ + v) * dt;
-  const double speed = v.head<2>().norm();
-  if (speed >= options_.course_min_speed_mps) {
-    const double course = std::atan2(v.x(), v.y());  // clockwise from north
-    course_rate_radps_ = moving_ && course_rad_ && dt > 0.0 ? WrapPi(course - *course_rad_) / dt : 0.0;
-    course_rad_ = course;
-    moving_ = true;
-  } else {
-    moving_ = false;
-    course_rate_radps_ = 0.0;
+  MotionSample s;
+  s.time = t;
+  s.velocity_enu_mps = motion.velocity_ecef_mps && origin_ecef_m_ ? Eigen::Vector3d(R_enu_ecef_ * *motion.velocity_ecef_mps)
+                                                                  : Eigen::Vector3d::Zero();
+  const MotionSample* prev = motion_.empty() ? nullptr : &motion_.back();
+  const double dt = prev != nullptr ? t - prev->time : 0.0;
+  if (prev != nullptr) {
+    s.world_m = prev->world_m;
+    s.course_rad = prev->course_rad;
+    // Dead reckoning: smooth where the epochs' positions are not (metres of NLOS error).
+    if (dt > 0.0 && dt <= 10.0) s.world_m += 0.5 * (prev->velocity_enu_mps + s.velocity_enu_mps) * dt;
   }
-  velocity_enu_mps_ = v;
-  motion_time_ = t;
-  have_motion_ = true;
+  const Eigen::Vector3d& v = s.velocity_enu_mps;
+  if (v.head<2>().norm() >= options_.course_min_speed_mps) {
+    const double course = std::atan2(v.x(), v.y());  // clockwise from north
+    s.course_rate_radps = prev != nullptr && prev->moving && prev->course_rad && dt > 0.0 ? WrapPi(course - *prev->course_rad) / dt : 0.0;
+    s.course_rad = course;
+    s.moving = true;
+  }
+  if (prev != nullptr && t < prev->time) motion_.clear();  // out of order: start again (the callers' epochs are in order)
+  motion_.push_back(s);
+}
+
+const LidarNlosMarker::MotionSample* LidarNlosMarker::SampleFor(GpsTime t) const {
+  if (motion_.empty()) return nullptr;
+  const auto it = std::lower_bound(motion_.begin(), motion_.end(), t,
+                                   [](const MotionSample& m, GpsTime x) { return m.time < x; });
+  return it == motion_.end() ? &motion_.back() : &*it;
 }
 
 Eigen::Vector3d LidarNlosMarker::WorldAntennaAt(GpsTime t) const {
-  return have_motion_ ? Eigen::Vector3d(world_antenna_m_ + velocity_enu_mps_ * (t - motion_time_)) : Eigen::Vector3d::Zero();
+  const MotionSample* s = SampleFor(t);
+  return s != nullptr ? Eigen::Vector3d(s->world_m + s->velocity_enu_mps * (t - s->time)) : Eigen::Vector3d::Zero();
 }
 
 perception::ScanMotion LidarNlosMarker::MotionAt(GpsTime t, const perception::RigAttitude& attitude) const {
   perception::ScanMotion m;
-  m.velocity_mps = perception::RotationEnuFromLidar(attitude).transpose() * velocity_enu_mps_;
+  const MotionSample* sample = SampleFor(t);
+  if (sample == nullptr) return m;
+  m.velocity_mps = perception::RotationEnuFromLidar(attitude).transpose() * sample->velocity_enu_mps;
   // Body rates: from pose.csv around t, else the turning of the course.
   constexpr double kHalfStep_s = 0.05;
   auto before = AttitudeAt(t - kHalfStep_s), after = AttitudeAt(t + kHalfStep_s);
@@ -406,8 +423,8 @@ perception::ScanMotion LidarNlosMarker::MotionAt(GpsTime t, const perception::Ri
     m.angular_rate_radps = Eigen::Vector3d((after->roll_rad - before->roll_rad) * k,
                                            -(after->pitch_rad - before->pitch_rad) * k,
                                            -WrapPi(after->heading_rad - before->heading_rad) * k);
-  } else if (moving_) {
-    m.angular_rate_radps = Eigen::Vector3d(0.0, 0.0, -course_rate_radps_);
+  } else if (sample->moving) {
+    m.angular_rate_radps = Eigen::Vector3d(0.0, 0.0, -sample->course_rate_radps);
   }
   return m;
 }
@@ -432,14 +449,18 @@ Result<const perception::DetectionResult*> LidarNlosMarker::Detect(size_t scan_i
     if (att.ok()) motion = MotionAt(scans_[scan_index].time, att.value());
   }
   perception::DetectionResult result;
+  perception::Points& points = points_[scan_index];
   if (!times.empty() && !motion.IsZero()) {
-    perception::Deskew(scan.points, times, motion, 0.0, &last_points_);
-    result = detector_.Detect(last_points_, scan.points, scan.ring, times);
+    perception::Deskew(scan.points, times, motion, 0.0, &points);
+    result = detector_.Detect(points, scan.points, scan.ring, times);
   } else {
-    last_points_ = scan.points;
+    points = scan.points;
     result = detector_.Detect(scan.points, scan.points, scan.ring);
   }
-  last_points_scan_ = scan_index;
+  // Points are kept for the scans the tracking passes around this one can still use.
+  const double keep_s = tracker_.options().max_hidden_s + (options_.track ? options_.track_lag_s : 0.0) + 1.0;
+  const GpsTime keep_from = scans_[scan_index].time - keep_s;
+  while (!points_.empty() && scans_[points_.begin()->first].time < keep_from) points_.erase(points_.begin());
   return &cache_.emplace(scan_index, std::move(result)).first->second;
 }
 
@@ -466,50 +487,89 @@ Result<const perception::DetectionResult*> LidarNlosMarker::Detections(size_t sc
   return Detect(scan_index, false);
 }
 
+const perception::Points* LidarNlosMarker::ScanPoints(size_t scan_index) {
+  auto it = points_.find(scan_index);
+  if (it != points_.end()) return &it->second;
+  // Detected before and dropped from the cache: read its points again (not deskewed).
+  auto scan = ReadScanAt(scan_index);
+  if (!scan.ok()) return nullptr;
+  return &(points_[scan_index] = scan.value()->points);
+}
+
+bool LidarNlosMarker::UpdateTrackerWithScan(size_t i, double t_tracker, double time_sign, perception::BusTracker* tracker) {
+  const GpsTime ts = scans_[i].time;
+  auto att = AttitudeAt(ts);
+  if (!att.ok()) return false;  // no heading yet: the epoch is not marked either (counted in Mark)
+  auto det = Detect(i, true);
+  if (!det.ok()) return false;  // unreadable: no track update (counted by LidarMarks when an epoch needs it)
+  const perception::Points* points = ScanPoints(i);
+  if (points == nullptr) return false;
+  const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att.value());
+  const Eigen::Vector3d world = WorldAntennaAt(ts);
+  std::vector<perception::BusMeasurement> buses;
+  for (const perception::Detection& d : det.value()->detections) {
+    if (!d.bus) continue;
+    perception::BusMeasurement b;
+    b.box = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
+    b.box.center_m += world;
+    b.extension_m = std::max(d.extended.length_m - d.box.length_m, d.extended.width_m - d.box.width_m);
+    b.time_offset_s = time_sign * d.time_s;
+    buses.push_back(b);
+  }
+  // A predicted bus, back in the scan's frame: what do its rays show?
+  const auto look = [&](const perception::Box3& world_box) {
+    perception::Box3 b = world_box;
+    b.center_m = R_enu_lidar.transpose() * (world_box.center_m - world) + antenna_in_lidar_m_;
+    b.axes = R_enu_lidar.transpose() * world_box.axes;
+    return perception::LookInto(*points, b, options_.look_face_margin_m);
+  };
+  tracker->Update(t_tracker, buses, look);
+  return true;
+}
+
 Result<bool> LidarNlosMarker::TrackScans(GpsTime t) {
   const GpsTime t0 = scans_.front().time;
   while (next_track_scan_ < scans_.size() && scans_[next_track_scan_].time <= t + options_.match_tolerance_s) {
     const size_t i = next_track_scan_++;
     const GpsTime ts = scans_[i].time;
     if (ts < t - tracker_.options().max_hidden_s) continue;  // older than any track could live
-    auto att = AttitudeAt(ts);
-    if (!att.ok()) continue;  // no heading yet: the epoch is not marked either (counted in Mark)
-    auto det = Detect(i, true);
-    if (!det.ok()) continue;  // unreadable: no track update (counted by LidarMarks when an epoch needs it)
-    const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att.value());
-    const Eigen::Vector3d world = WorldAntennaAt(ts);
-    std::vector<perception::BusMeasurement> buses;
-    for (const perception::Detection& d : det.value()->detections) {
-      if (!d.bus) continue;
-      perception::BusMeasurement b;
-      b.box = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
-      b.box.center_m += world;
-      b.extension_m = std::max(d.extended.length_m - d.box.length_m, d.extended.width_m - d.box.width_m);
-      b.time_offset_s = d.time_s;
-      buses.push_back(b);
-    }
-    if (last_points_scan_ != i) {  // detected before (cached): read its points again
-      auto scan = ReadScanAt(i);
-      if (!scan.ok()) continue;
-      last_points_ = scan.value()->points;
-      last_points_scan_ = i;
-    }
-    // A predicted bus, back in the scan's frame: what do its rays show?
-    const auto look = [&](const perception::Box3& world_box) {
-      perception::Box3 b = world_box;
-      b.center_m = R_enu_lidar.transpose() * (world_box.center_m - world) + antenna_in_lidar_m_;
-      b.axes = R_enu_lidar.transpose() * world_box.axes;
-      return perception::LookInto(last_points_, b, options_.look_face_margin_m);
-    };
-    tracker_.Update(ts - t0, buses, look);
+    UpdateTrackerWithScan(i, ts - t0, 1.0, &tracker_);
   }
   return true;
 }
 
-Result<bool> LidarNlosMarker::Mark(MeasurementSet* set, std::vector<LosMark>* marks_out, const RigMotion& motion) {
+std::vector<perception::Box3> LidarNlosMarker::BackwardBoxes(GpsTime t, std::vector<int>* ids) {
+  std::vector<perception::Box3> out;
+  ids->clear();
+  if (options_.track_lag_s <= 0.0 || motion_.empty() || !(motion_.back().time > t)) return out;
+  // The scans after t whose motion is observed (at most the lag ahead), last first.
+  const double tol = options_.match_tolerance_s;
+  GpsTime horizon = t + options_.track_lag_s;
+  if (motion_.back().time + tol < horizon) horizon = motion_.back().time + tol;
+  const auto first = std::lower_bound(scans_.begin(), scans_.end(), t - tol,
+                                      [](const LidarScanEntry& e, GpsTime x) { return e.time < x; });
+  const auto last = std::upper_bound(scans_.begin(), scans_.end(), horizon,
+                                     [](GpsTime x, const LidarScanEntry& e) { return x < e.time; });
+  if (first >= last) return out;
+  perception::BusTracker back(tracker_.options());
+  for (auto it = last; it != first;) {
+    --it;
+    const size_t i = static_cast<size_t>(it - scans_.begin());
+    UpdateTrackerWithScan(i, horizon - it->time, -1.0, &back);
+  }
+  std::vector<int> back_ids;
+  const std::vector<perception::Box3> boxes = back.Predict(horizon - t, &back_ids);
+  for (size_t k = 0; k < boxes.size(); ++k) {
+    if (back.tracks()[k].hits < options_.track_lag_min_detections) continue;
+    out.push_back(boxes[k]);
+    ids->push_back(kBackwardTrackId + back_ids[k]);
+  }
+  return out;
+}
+
+Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosMark>* marks_out) {
   last_ = LidarEpochReport();
   last_.time = set->time;
-  UpdateMotion(set->time, motion);
   const int scan = MatchScan(set->time);
   auto att = AttitudeAt(set->time);
   if (options_.track && att.ok()) {
@@ -532,6 +592,19 @@ Result<bool> LidarNlosMarker::Mark(MeasurementSet* set, std::vector<LosMark>* ma
   // Buses into the antenna's ENU frame at the epoch's time (step 7).
   if (options_.track) {
     std::vector<perception::Box3> boxes = tracker_.Predict(set->time - scans_.front().time, &last_.track_ids);
+    // The backward pass adds the buses the forward tracks do not hold.
+    std::vector<int> back_ids;
+    const std::vector<perception::Box3> back = BackwardBoxes(set->time, &back_ids);
+    const size_t forward = boxes.size();
+    for (size_t k = 0; k < back.size(); ++k) {
+      bool held = false;
+      for (size_t f = 0; f < forward && !held; ++f) {
+        held = (boxes[f].center_m.head<2>() - back[k].center_m.head<2>()).norm() <= tracker_.options().gate_m;
+      }
+      if (held) continue;
+      boxes.push_back(back[k]);
+      last_.track_ids.push_back(back_ids[k]);
+    }
     const Eigen::Vector3d world = WorldAntennaAt(set->time);
     for (perception::Box3& b : boxes) {
       b.center_m -= world;

@@ -45,6 +45,12 @@ struct LidarNlosOptions {
   perception::TrackerOptions tracker;
   double look_face_margin_m = 0.7;       // a return this close to a predicted bus's face is the bus (tracking), metres
   double course_min_speed_mps = 2.0;     // without pose.csv the heading is the course of the velocity above this speed, m/s
+  // Fixed-lag smoothing (docs/perception.md, step 10): an epoch's buses are
+  // also tracked backwards from the scans up to this long after it (those
+  // whose motion is observed: the caller observes epochs this far ahead).
+  // 0: the scans up to the epoch only, as a real-time receiver has them.
+  double track_lag_s = 3.0;
+  int track_lag_min_detections = 3;  // a track of the backward pass counts once detected in this many scans
   std::string Validate() const;  // "" when valid
 };
 
@@ -97,7 +103,7 @@ struct LidarEpochReport {
   perception::RigAttitude attitude;
   std::string heading_source;                  // "pose.csv", "course", "held course", "static"
   std::vector<perception::Box3> buses_enu;     // extended buses at the epoch's time, antenna ENU
-  std::vector<int> track_ids;                  // per bus when tracking
+  std::vector<int> track_ids;                  // per bus when tracking (>= 1000000: a track of the backward pass)
   std::vector<perception::SkyplotEdge> edges;  // their top edges in the skyplot
   std::vector<perception::SatDirection> sats;
   std::vector<LineOfSight> los;                // per sats entry
@@ -116,7 +122,17 @@ class LidarNlosMarker {
   // tracking and the heading without pose.csv); none: a static rig.
   // Returns false when no scan is within the tolerance, or the heading is
   // not known yet (states stay as they are; both are counted).
-  Result<bool> Mark(MeasurementSet* set, std::vector<LosMark>* marks_out, const RigMotion& motion = RigMotion());
+  Result<bool> Mark(MeasurementSet* set, std::vector<LosMark>* marks_out, const RigMotion& motion = RigMotion()) {
+    Observe(set->time, motion);
+    return MarkObserved(set, marks_out);
+  }
+  // The same in two steps, for a caller that observes epochs ahead of the
+  // one it marks (options.track_lag_s): Observe every epoch in time order,
+  // then Mark each (in time order, at most track_lag_s behind the last
+  // observed one; the scans after the epoch whose motion is observed are
+  // tracked backwards to it).
+  void Observe(GpsTime t, const RigMotion& motion);
+  Result<bool> MarkObserved(MeasurementSet* set, std::vector<LosMark>* marks_out);
 
   // Detections of one scan of the index (deskewed with the motion of the
   // epoch that used it, if any), computed once and cached.
@@ -147,12 +163,29 @@ class LidarNlosMarker {
 
  private:
   explicit LidarNlosMarker(const LidarNlosOptions& options, const perception::DetectorOptions& detector);
-  // The rig's velocity (ENU) and world position (dead-reckoned) from the epoch's motion.
-  void UpdateMotion(GpsTime t, const RigMotion& motion);
+  // The rig's motion at an observed epoch: velocity (ENU), the antenna's
+  // world position (dead-reckoned), the course while moving.
+  struct MotionSample {
+    GpsTime time;
+    Eigen::Vector3d world_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d velocity_enu_mps = Eigen::Vector3d::Zero();
+    std::optional<double> course_rad;  // last course of a moving rig
+    double course_rate_radps = 0.0;
+    bool moving = false;
+  };
+  // The sample that covers t: the first observed at or after t, else the
+  // last; nullptr before any.
+  const MotionSample* SampleFor(GpsTime t) const;
   perception::ScanMotion MotionAt(GpsTime t, const perception::RigAttitude& attitude) const;
   Eigen::Vector3d WorldAntennaAt(GpsTime t) const;
   Result<const perception::DetectionResult*> Detect(size_t scan_index, bool with_motion);
+  // Scan i into *tracker at tracker time t_tracker (time_sign -1: a tracker
+  // run backwards in time). False when the scan has no attitude or cannot be read.
+  bool UpdateTrackerWithScan(size_t scan_index, double t_tracker, double time_sign, perception::BusTracker* tracker);
   Result<bool> TrackScans(GpsTime t);
+  // The buses of a backward pass over the observed scans after t, at t (world frame).
+  std::vector<perception::Box3> BackwardBoxes(GpsTime t, std::vector<int>* ids);
+  const perception::Points* ScanPoints(size_t scan_index);  // deskewed when it was, cached around the epoch
 
   LidarNlosOptions options_;
   perception::BusDetector detector_;
@@ -168,21 +201,14 @@ class LidarNlosMarker {
   std::optional<double> static_heading_rad_;
   std::optional<perception::LidarTurn> turn_;
   std::map<size_t, perception::DetectionResult> cache_;
-  perception::Points last_points_;  // the points (deskewed) of the last scan Detect read
-  size_t last_points_scan_ = static_cast<size_t>(-1);
+  std::map<size_t, perception::Points> points_;  // the points (deskewed) of the scans Detect read, around the epoch
   LidarEpochReport last_;
   std::vector<std::string> warnings_;
   int epochs_without_heading_ = 0;
-  // Motion state: ENU at the first known position; the antenna dead-reckoned there.
+  // Motion: ENU at the first known position; one sample per observed epoch.
   std::optional<Eigen::Vector3d> origin_ecef_m_;
   Eigen::Matrix3d R_enu_ecef_ = Eigen::Matrix3d::Identity();
-  GpsTime motion_time_;
-  bool have_motion_ = false;
-  Eigen::Vector3d world_antenna_m_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d velocity_enu_mps_ = Eigen::Vector3d::Zero();
-  std::optional<double> course_rad_;     // last course of a moving rig
-  double course_rate_radps_ = 0.0;
-  bool moving_ = false;
+  std::vector<MotionSample> motion_;
   size_t next_track_scan_ = 0;
   double scan_period_s_ = 0.1;
 };

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -220,9 +221,33 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
   }
   std::fputs(kLosMarkCsvHeader, nlos);
   int epochs = 0, matched = 0, no_position = 0, skyplots = 0, nlos_marks = 0;
+  // An epoch is observed at once (the rig's motion) and marked once the
+  // epochs up to --lidar_track_lag_s after it are read (the backward pass).
+  const double lag_s = marker.options().track ? marker.options().track_lag_s : 0.0;
+  std::deque<MeasurementSet> pending;
+  const auto mark = [&](MeasurementSet* set) -> Status {
+    std::vector<LosMark> marks;
+    auto r = marker.MarkObserved(set, &marks);
+    if (!r.ok()) return r.status();
+    if (!r.value()) return Status::Ok();
+    ++matched;
+    for (const LosMark& m : marks) {
+      std::fputs(LosMarkCsvRow(m).c_str(), nlos);
+      nlos_marks += m.state == LosState::kNlos ? 1 : 0;
+    }
+    if (!marker.last().buses_enu.empty() && skyplots < c.io.max_skyplots) {
+      char name[96];
+      std::snprintf(name, sizeof(name), "/skyplot_%d_%.3f.svg", set->time.week(), set->time.tow_s());
+      const Status st = WriteSkyplot(c.io.out + name, marker.last());
+      if (!st.ok()) return st;
+      ++skyplots;
+    }
+    return Status::Ok();
+  };
   ObsEpoch epoch;
   ProgressBar epoch_bar("epochs", "epochs", c.progress);
-  while (obs.Next(&epoch)) {
+  Status failed = Status::Ok();
+  while (failed.ok() && obs.Next(&epoch)) {
     if (c.io.max_epochs > 0 && epochs >= c.io.max_epochs) break;
     ++epochs;
     epoch_bar.UpdateFraction(epochs, obs.FractionRead());
@@ -239,30 +264,19 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
       }
       last = pos = sol.pos_ecef_m;
     }
-    std::vector<LosMark> marks;
-    auto r = marker.Mark(&set, &marks, MotionFromSet(set, pos));
-    if (!r.ok()) {
-      std::cerr << "skygraph_detect: " << r.message() << "\n";
-      std::fclose(nlos);
-      return flags::kExitBadData;
+    marker.Observe(set.time, MotionFromSet(set, pos));
+    pending.push_back(std::move(set));
+    const GpsTime newest = pending.back().time;
+    while (failed.ok() && !pending.empty() && newest - pending.front().time >= lag_s - 1e-6) {
+      failed = mark(&pending.front());
+      pending.pop_front();
     }
-    if (!r.value()) continue;
-    ++matched;
-    for (const LosMark& m : marks) {
-      std::fputs(LosMarkCsvRow(m).c_str(), nlos);
-      nlos_marks += m.state == LosState::kNlos ? 1 : 0;
-    }
-    if (!marker.last().buses_enu.empty() && skyplots < c.io.max_skyplots) {
-      char name[96];
-      std::snprintf(name, sizeof(name), "/skyplot_%d_%.3f.svg", set.time.week(), set.time.tow_s());
-      const Status st = WriteSkyplot(c.io.out + name, marker.last());
-      if (!st.ok()) {
-        std::cerr << "skygraph_detect: " << st.message() << "\n";
-        std::fclose(nlos);
-        return flags::kExitBadData;
-      }
-      ++skyplots;
-    }
+  }
+  for (; failed.ok() && !pending.empty(); pending.pop_front()) failed = mark(&pending.front());
+  if (!failed.ok()) {
+    std::cerr << "skygraph_detect: " << failed.message() << "\n";
+    std::fclose(nlos);
+    return flags::kExitBadData;
   }
   epoch_bar.Finish();
   const bool bad = std::ferror(nlos) != 0;

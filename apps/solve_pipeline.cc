@@ -1,6 +1,7 @@
 #include "apps/solve_pipeline.h"
 
 #include <chrono>
+#include <deque>
 
 #include "apps/input_faults.h"
 #include "apps/nlos_score.h"
@@ -25,27 +26,46 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
   ProgressBar bar("solve", "epochs", config.progress);
   ObsEpoch epoch;
   InputChecks checks(config.obs_path);  // faults beyond the readers' counts (summary.json "faults")
+  // An epoch read is observed by the LiDAR marks at once (the rig's motion),
+  // and solved once the epochs up to --lidar_track_lag_s after it are read:
+  // its marks then use the scans after it too (0: at once).
+  const double lag_s = run.lidar ? run.lidar->lag_s() : 0.0;
+  std::deque<MeasurementSet> pending;
+  const auto solve_epoch = [&](MeasurementSet* set) -> Status {
+    // --iono=auto: the smoothed dual-frequency delays calibrate the broadcast
+    // model, evaluated where the first mode last was.
+    if (run.dual_iono) run.dual_iono->Apply(set, run.nav, config.measurement, run.modes.front()->mode().position());
+    if (run.lidar) {
+      // The nearest scan's buses (Algorithm 1, eq. (1)-(3), extended as in
+      // Fig. 2) in the skyplot: Algorithm 2 or the ray test per satellite.
+      const Status st = run.lidar->Mark(set, &checks.faults());
+      if (!st.ok()) return st;
+      for (const auto& mode : run.modes) run.lidar->SeeFrom(mode->mode().position());
+    }
+    run.listed.Apply(set);  // --exclude_sats, --nlos_file: after the LiDAR's, so that the user's marks win
+    if (run.blocked) ScoreEpoch(*set, run.blocked->At(set->time, config.nlos_time_tolerance_s), &summary.nlos);
+    for (const auto& mode : run.modes) mode->AddEpoch(set);  // eq. (7)-(8) snapshot, or the factor graph
+    return Status::Ok();
+  };
   while (run.obs->Next(&epoch) && !(config.max_epochs > 0 && summary.epochs >= config.max_epochs)) {
     ++summary.epochs;
     if (!checks.InOrder(epoch)) continue;  // duplicated or backwards: counted
     // Transmission time, satellite position and clock, group delay of every tracked satellite.
-    MeasurementSet set = BuildMeasurementSet(epoch, run.nav, config.measurement);
-    // --iono=auto: the smoothed dual-frequency delays calibrate the broadcast
-    // model, evaluated where the first mode last was.
-    if (run.dual_iono) run.dual_iono->Apply(&set, run.nav, config.measurement, run.modes.front()->mode().position());
-    checks.Count(set);
-    if (run.lidar) {
-      // The nearest scan's buses (Algorithm 1, eq. (1)-(3), extended as in
-      // Fig. 2) in the skyplot: Algorithm 2 or the ray test per satellite.
-      const Status st = run.lidar->Mark(&set, &checks.faults());
+    pending.push_back(BuildMeasurementSet(epoch, run.nav, config.measurement));
+    checks.Count(pending.back());
+    if (run.lidar) run.lidar->Observe(&pending.back());
+    const GpsTime newest = pending.back().time;
+    while (!pending.empty() && newest - pending.front().time >= lag_s - 1e-6) {
+      const Status st = solve_epoch(&pending.front());
       if (!st.ok()) return st;
-      for (const auto& mode : run.modes) run.lidar->SeeFrom(mode->mode().position());
+      pending.pop_front();
     }
-    run.listed.Apply(&set);  // --exclude_sats, --nlos_file: after the LiDAR's, so that the user's marks win
-    if (run.blocked) ScoreEpoch(set, run.blocked->At(set.time, config.nlos_time_tolerance_s), &summary.nlos);
-    for (const auto& mode : run.modes) mode->AddEpoch(&set);  // eq. (7)-(8) snapshot, or the factor graph
     bar.UpdateFraction(summary.epochs, config.max_epochs > 0 ? double(summary.epochs) / config.max_epochs
                                                              : run.obs->FractionRead());
+  }
+  for (; !pending.empty(); pending.pop_front()) {
+    const Status st = solve_epoch(&pending.front());
+    if (!st.ok()) return st;
   }
   bar.Finish();
 

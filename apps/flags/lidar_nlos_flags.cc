@@ -29,6 +29,14 @@ const FlagGroup<LidarMarkOptions>& LidarMarkFlags() {
           Field("lidar_track",
                 "track buses over every scan up to the epoch and predict them to it (false: the nearest scan only)",
                 &L::marker, &LidarNlosOptions::track),
+          Field("lidar_track_lag_s",
+                "tracking: an epoch is marked once the epochs this long after it are read, its buses also tracked "
+                "backwards from those scans (fixed-lag smoothing; 0: the scans up to the epoch only, as in real "
+                "time), seconds",
+                &L::marker, &LidarNlosOptions::track_lag_s),
+          Field("lidar_track_lag_min_detections",
+                "tracking: a track of the backward pass counts once it is detected as a bus in this many scans",
+                &L::marker, &LidarNlosOptions::track_lag_min_detections),
           Field("lidar_look_face_margin_m", "tracking: a return this close to a predicted bus's face is the bus, metres",
                 &L::marker, &LidarNlosOptions::look_face_margin_m),
           Field("course_min_speed_mps",

@@ -15,6 +15,8 @@
 #include <gtest/gtest.h>
 
 #include "apps/log_reader.h"
+#include "apps/sim/family.h"
+#include "apps/solve_pipeline.h"
 #include "apps/sim/scenario.h"
 #include "apps/sim/simulator.h"
 #include "core/geodesy.h"
@@ -262,6 +264,71 @@ TEST(LidarNlos, TrackingDropsABusTheScanSeesThrough) {
   EXPECT_TRUE(marker.value()->last().buses_enu.empty());
 }
 
+// Fixed-lag smoothing: a bus seen only in the scan after the epoch. Scan 0
+// (the epoch's) has no return to the left, where the bus is (the car's own
+// shadow), or the road seen there; scan 1, a second later, the bus. One
+// detection is enough here (track_lag_min_detections = 1); with the
+// default 2 a bus seen in one later scan only is not tracked back.
+std::string MakeLaterBusLog(const std::string& name, bool road_seen_left) {
+  const std::string dir = MakeLog(name, kRig, "");
+  perception::Points first;
+  for (const Eigen::Vector3f& p : Road()) {
+    if (road_seen_left || p.y() < 0.5f) first.push_back(p);
+  }
+  EXPECT_TRUE(perception::WritePcdAscii(dir + "/lidar/000001.pcd", first).ok());
+  std::ofstream(dir + "/lidar/index.csv") << "gps_week,gps_tow_s,file\n" << kWeek << ",100.000,000001.pcd\n"
+                                          << kWeek << ",101.000,000000.pcd\n";
+  return dir;
+}
+
+TEST(LidarNlos, BackwardPassMarksABusSeenOnlyAfterTheEpoch) {
+  for (const bool road_seen_left : {false, true}) {
+    for (const double lag_s : {0.0, 1.0}) {
+      SCOPED_TRACE(std::string(road_seen_left ? "road seen left" : "nothing seen left") + ", lag " + std::to_string(lag_s));
+      LidarNlosOptions o;
+      o.track = true;
+      o.track_lag_s = lag_s;
+      o.track_lag_min_detections = 1;
+      ASSERT_EQ(o.Validate(), "");
+      auto marker = LidarNlosMarker::Open(Paths(MakeLaterBusLog(std::string("lag") + (road_seen_left ? "r" : "h") +
+                                                                std::to_string(int(lag_s)), road_seen_left)), o);
+      ASSERT_TRUE(marker.ok()) << marker.message();
+      MeasurementSet set = Epoch(100.0), later = Epoch(101.0);
+      marker.value()->Observe(set.time, RigMotion());
+      marker.value()->Observe(later.time, RigMotion());  // the caller reads a lag ahead
+      ASSERT_TRUE(marker.value()->MarkObserved(&set, nullptr).value());
+      const LidarEpochReport seen = marker.value()->last();
+      if (lag_s > 0.0 && !road_seen_left) {
+        // Tracked back from scan 1 to the epoch: the bus blocks satellite 10.
+        EXPECT_EQ(set.meas[0].los.state, LosState::kNlos) << set.meas[0].los.reason;
+        ASSERT_EQ(seen.track_ids.size(), 1u);
+        EXPECT_GE(seen.track_ids[0], 1000000);
+        ASSERT_EQ(seen.buses_enu.size(), 1u);
+        EXPECT_NEAR(seen.buses_enu[0].center_m.y(), 3.0 + 1.25, 0.3);  // north, extended across the face
+      } else {
+        // Causal marks, or the scan sees the road through where the track would put the bus.
+        EXPECT_EQ(set.meas[0].los.state, LosState::kLos) << set.meas[0].los.reason;
+        EXPECT_TRUE(seen.buses_enu.empty());
+      }
+      EXPECT_EQ(set.meas[2].los.state, LosState::kLos);  // south
+      // The later epoch: the forward track holds the bus, the backward pass adds no second box.
+      ASSERT_TRUE(marker.value()->MarkObserved(&later, nullptr).value());
+      EXPECT_EQ(later.meas[0].los.state, LosState::kNlos);
+      EXPECT_EQ(marker.value()->last().buses_enu.size(), 1u);
+    }
+  }
+  // The default: one later detection is not enough.
+  LidarNlosOptions o;
+  o.track_lag_s = 1.0;
+  auto marker = LidarNlosMarker::Open(Paths(MakeLaterBusLog("lagdefault", false)), o);
+  ASSERT_TRUE(marker.ok()) << marker.message();
+  MeasurementSet set = Epoch(100.0);
+  marker.value()->Observe(set.time, RigMotion());
+  marker.value()->Observe(GpsTime(kWeek, 101.0), RigMotion());
+  ASSERT_TRUE(marker.value()->MarkObserved(&set, nullptr).value());
+  EXPECT_EQ(set.meas[0].los.state, LosState::kLos) << set.meas[0].los.reason;
+}
+
 // Receiver velocity from Dopplers: exact on noise-free Dopplers, a reflected
 // satellite's Doppler is dropped.
 TEST(LidarNlos, DopplerVelocity) {
@@ -376,6 +443,51 @@ TEST(LidarNlos, DriveWithoutPoseCsvTakesTheCourse) {
   ASSERT_GE(diffs_rad.size(), 8u);  // every epoch after the first (the course needs a velocity)
   std::sort(diffs_rad.begin(), diffs_rad.end());
   EXPECT_LT(diffs_rad[diffs_rad.size() / 2], 1.0 * kDeg);  // median
+}
+
+// The solve run with --lidar_track_lag_s: scene 12 of the random street
+// family, a car parked with its LiDAR on the front bumper (1.36 m), a bus
+// overtaking it from behind at 6.9 m. The car hides the bus until its front
+// passes, and the face it shows is a bus's only once 8.5 m of it is seen:
+// the satellites it blocks before that are marked only by tracking the bus
+// back from the later scans. Every epoch is still solved once, in order.
+TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
+  auto family = sim::ReadScenarioFile(std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/random_street.flags");
+  ASSERT_TRUE(family.ok()) << family.message();
+  sim::ScenarioOptions seeded = family.value();
+  seeded.seed = 12;
+  auto scene = sim::DrawScenario(seeded);
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  const std::string dir = std::string(::testing::TempDir()) + "/lidar_nlos_lag_" + std::to_string(::getpid());
+  ASSERT_TRUE(sim::SimulateLog(scene.value(), dir).ok());
+  auto paths = LocateLog(dir);
+  ASSERT_TRUE(paths.ok()) << paths.message();
+  std::vector<RunSummary> runs;
+  for (const double lag_s : {0.0, 4.0}) {
+    SolveConfig c;
+    c.obs_path = paths->obs;
+    c.nav_paths = paths->nav;
+    c.log_dir = dir;
+    c.modes = {"wls_esf", "wls_esf_ne"};
+    c.nlos_method = "geometric";
+    c.lidar.track_lag_s = lag_s;
+    c.progress.mode = ProgressMode::kOff;
+    auto truth = Truth::ReadCsv(paths->truth);
+    ASSERT_TRUE(truth.ok());
+    c.truth = std::make_shared<Truth>(std::move(truth.value()));
+    auto run = RunSolve(c);
+    ASSERT_TRUE(run.ok()) << run.message();
+    runs.push_back(run.value());
+  }
+  const RunSummary &causal = runs[0], &lagged = runs[1];
+  ASSERT_TRUE(lagged.has_nlos_score);
+  EXPECT_EQ(lagged.epochs, causal.epochs);
+  for (size_t k = 0; k < lagged.modes.size(); ++k) EXPECT_EQ(lagged.modes[k].solved, causal.modes[k].solved);
+  EXPECT_EQ(lagged.lidar_epochs, causal.lidar_epochs);
+  EXPECT_GE(lagged.nlos.blocked, 4);
+  EXPECT_EQ(causal.nlos.true_positive, 0);  // the bus is never a bus while it blocks
+  EXPECT_GE(lagged.nlos.true_positive, 3) << lagged.nlos.marked << " marked of " << lagged.nlos.blocked;
+  EXPECT_EQ(lagged.nlos.marked, lagged.nlos.true_positive);  // no false mark
 }
 
 TEST(LidarNlos, MissingScanFileIsAnErrorAtMark) {
