@@ -532,7 +532,7 @@ Result<bool> LidarNlosMarker::TrackScans(GpsTime t) {
   while (next_track_scan_ < scans_.size() && scans_[next_track_scan_].time <= t + options_.match_tolerance_s) {
     const size_t i = next_track_scan_++;
     const GpsTime ts = scans_[i].time;
-    if (ts < t - tracker_.options().max_hidden_s) continue;  // older than any track could live
+    if (ts < t - std::max(tracker_.options().max_hidden_s, tracker_.options().face_keep_s)) continue;  // older than any track could live
     UpdateTrackerWithScan(i, ts - t0, 1.0, &tracker_);
   }
   return true;

@@ -58,6 +58,9 @@ std::string TrackerOptions::Validate() const {
   if (!(accel_sigma_mps2 > 0.0 && position_sigma_m > 0.0 && initial_speed_sigma_mps > 0.0 && max_speed_mps > 0.0)) {
     return "tracker: accel_sigma_mps2, position_sigma_m, initial_speed_sigma_mps and max_speed_mps must be > 0";
   }
+  if (!(face_keep_s >= 0.0) || face_confirm_hits < 1 || face_min_points < 1) {
+    return "tracker: need face_keep_s >= 0, face_confirm_hits >= 1 and face_min_points >= 1";
+  }
   return "";
 }
 
@@ -118,13 +121,21 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     if (track_used[i] || !look) continue;
     const RayEvidence e = look(tracks_[i].box);
     const int reached = e.face + e.through;
-    if (e.through >= options_.min_through && e.through >= options_.through_fraction * reached) gone[i] = true;
-    else if (e.face > 0) tracks_[i].last_seen_s = t_s;
+    if (e.through >= options_.min_through && e.through >= options_.through_fraction * reached) {
+      gone[i] = true;
+    } else if (e.face > 0) {
+      tracks_[i].last_seen_s = t_s;
+      if (e.face >= options_.face_min_points && e.face > (1.0 - options_.through_fraction) * reached) tracks_[i].last_face_s = t_s;
+    }
   }
   size_t kept = 0;
   for (size_t i = 0; i < tracks_.size(); ++i) {
     const Track& t = tracks_[i];
-    if (gone[i] || t_s - t.last_seen_s > options_.max_unseen_s || t_s - t.last_bus_s > options_.max_hidden_s) continue;
+    double hidden_s = options_.max_hidden_s;
+    if (t.hits >= options_.face_confirm_hits && t_s - t.last_face_s <= options_.max_unseen_s) {
+      hidden_s = std::max(hidden_s, options_.face_keep_s);
+    }
+    if (gone[i] || t_s - t.last_seen_s > options_.max_unseen_s || t_s - t.last_bus_s > hidden_s) continue;
     tracks_[kept++] = t;
   }
   tracks_.resize(kept);

@@ -26,7 +26,11 @@
 //     it and through_fraction of them): the bus is not there, the track is dropped;
 //   - returns at its face: the bus is there but no longer looks like one
 //     (partly hidden, cut short): kept, for at most max_hidden_s after its
-//     last detection;
+//     last detection; a confirmed track (detected in at least
+//     face_confirm_hits scans) whose face is seen well (at least
+//     face_min_points returns at it, and more of the rays that reach it end
+//     there than through_fraction allows through) is kept up to face_keep_s
+//     after its last detection, while that lasts (gaps up to max_unseen_s);
 //   - no ray reaches it (hidden behind something nearer, the vehicle itself,
 //     or out of the beams): kept on its prediction for at most max_unseen_s.
 #pragma once
@@ -52,6 +56,9 @@ struct TrackerOptions {
   double position_sigma_m = 0.3;         // a detected centre's noise across the bus, metres
   double initial_speed_sigma_mps = 8.0;  // a new track's velocity uncertainty, m/s
   double max_speed_mps = 30.0;           // a track faster than this is reset to the detection, m/s
+  double face_keep_s = 8.0;              // a confirmed track whose face is seen well is kept this long after its last detection, s
+  int face_confirm_hits = 3;             // ... once detected in this many scans
+  int face_min_points = 20;              // ... its face seen well: at least this many returns at it
   std::string Validate() const;
 };
 
@@ -83,6 +90,7 @@ struct Track {
   Box3 box;                 // the last detection's box, centred at the state
   double last_bus_s = 0.0;  // last detected as a bus
   double last_seen_s = 0.0; // last detected or supported
+  double last_face_s = -1e300;  // last scan that saw its face well (not detected)
   int hits = 0;             // detections
 };
 

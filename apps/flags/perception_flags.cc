@@ -249,6 +249,12 @@ const FlagGroup<TrackerOptions>& TrackerFlags() {
           Field("track_position_sigma_m", "a detected centre's noise across the bus, metres", &T::position_sigma_m),
           Field("track_initial_speed_sigma_mps", "a new track's velocity uncertainty, m/s", &T::initial_speed_sigma_mps),
           Field("track_max_speed_mps", "a track faster than this is reset to the detection, m/s", &T::max_speed_mps),
+          Field("track_face_keep_s",
+                "a confirmed track whose face is seen well is kept this long after its last detection, seconds",
+                &T::face_keep_s),
+          Field("track_face_confirm_hits", "... confirmed: detected as a bus in this many scans", &T::face_confirm_hits),
+          Field("track_face_min_points", "... its face seen well: at least this many returns at it (and fewer through "
+                "than track_through_fraction)", &T::face_min_points),
       });
   return group;
 }

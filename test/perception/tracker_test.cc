@@ -93,6 +93,45 @@ TEST(Tracker, KeptWhileHiddenDroppedWhenSeenThrough) {
   EXPECT_NE(bad.Validate(), "");
 }
 
+// A bus alongside a car that keeps pace: its face is seen where the track
+// predicts it, but too little of it to be a bus again. A confirmed track is
+// kept up to face_keep_s; one seen as a bus once, or whose face is seen
+// poorly, only up to max_hidden_s.
+TEST(Tracker, ConfirmedTrackWithItsFaceSeenIsKeptLonger) {
+  TrackerOptions o;
+  o.max_unseen_s = 1.0;
+  o.max_hidden_s = 3.0;
+  o.face_keep_s = 8.0;
+  o.face_confirm_hits = 3;
+  o.face_min_points = 20;
+  const auto good = [](const Box3&) { return RayEvidence{0, 50, 2}; };
+  const auto poor = [](const Box3&) { return RayEvidence{0, 10, 2}; };  // too few returns at the face
+  const auto last_time = [&](int hits, const BusTracker::Look& look) {
+    BusTracker tracker(o);
+    for (int k = 0; k < hits; ++k) tracker.Update(0.1 * k, {Seen(0.0, 4.0)}, Hidden);
+    const double t0 = 0.1 * (hits - 1);
+    double t = t0;
+    while (t < t0 + 20.0) {
+      tracker.Update(t + 0.1, {}, look);
+      if (tracker.tracks().empty()) break;
+      t += 0.1;
+    }
+    return t - t0;  // kept this long after the last detection
+  };
+  EXPECT_NEAR(last_time(3, good), 8.0, 0.11);
+  EXPECT_NEAR(last_time(1, good), 3.0, 0.11);  // not confirmed
+  EXPECT_NEAR(last_time(3, poor), 3.0, 0.11);  // face not seen well
+  // Face gaps up to max_unseen_s are bridged; a longer one ends the extension.
+  BusTracker tracker(o);
+  for (int k = 0; k < 3; ++k) tracker.Update(0.1 * k, {Seen(0.0, 4.0)}, Hidden);
+  tracker.Update(2.0, {}, good);
+  tracker.Update(3.5, {}, poor);  // 1.5 s after the last good face, 3.3 s after the detection
+  EXPECT_TRUE(tracker.tracks().empty());
+  TrackerOptions bad;
+  bad.face_min_points = 0;
+  EXPECT_NE(bad.Validate(), "");
+}
+
 TEST(Tracker, LookIntoCountsRaysInFrontAtTheFaceAndThrough) {
   const Box3 bus = Bus(0.0, 5.0);  // near face at y = 3.75
   Points p;
