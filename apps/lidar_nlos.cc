@@ -396,6 +396,12 @@ void LidarNlosMarker::Observe(GpsTime t, const RigMotion& motion) {
   }
   if (prev != nullptr && t < prev->time) motion_.clear();  // out of order: start again (the callers' epochs are in order)
   motion_.push_back(s);
+  // Kept as far back as a scan can still be tracked or marked from (a day-long log holds what a minute does).
+  const perception::TrackerOptions& to = tracker_.options();
+  const double keep_s = options_.track_lag_s + std::max(to.max_hidden_s, to.face_keep_s) + 10.0;
+  size_t old = 0;
+  while (old + 1 < motion_.size() && motion_[old].time < t - keep_s) ++old;
+  if (old > 0) motion_.erase(motion_.begin(), motion_.begin() + static_cast<long>(old));
 }
 
 const LidarNlosMarker::MotionSample* LidarNlosMarker::SampleFor(GpsTime t) const {

@@ -38,6 +38,13 @@ SLOW_TESTS+='|BatchSolver\.Segments(HoldOneSegment|WithoutOverlap)|SweepEngines\
 # charts and page helpers stay under the sanitizers in the SweepReport tests;
 # the experiment page's own tables are tested in the Release run only.
 SLOW_TESTS+='|Report\.TableTwoEqualsSummaryJson'
+# The fifth: the CI run of main 13727de took 24 min 48 s; its slowest
+# sanitized test was LidarNlos.SolveRunMarksFromLaterScansWithTheLag (35 s:
+# a 20 s scene simulated and solved twice with LiDAR marks). The solve run's
+# lag buffer runs under the sanitizers in every solve test with LiDAR marks
+# (Programs.*, ImportTest.*), the backward pass in
+# LidarNlos.BackwardPassMarksABusSeenOnlyAfterTheEpoch.
+SLOW_TESTS+='|LidarNlos\.SolveRunMarksFromLaterScansWithTheLag'
 exclude=(-E "$SLOW_TESTS")
 options=()
 for arg in "$@"; do
