@@ -344,6 +344,11 @@ Status ReadBinaryBody(const std::string& path, const PcdHeader& h, Scan* scan) {
       return Status::Error(path + ": truncated: binary_compressed body announces " + std::to_string(sizes[0]) +
                            " compressed bytes, the file has " + std::to_string(available));
     }
+    if (sizes[0] == 0 && bytes > 0) {
+      // liblzf reads its first control byte before it checks the length.
+      return Status::Error(path + ": corrupted binary_compressed body (no LZF data for " + std::to_string(bytes) +
+                           " bytes)");
+    }
     std::vector<uint8_t> packed(sizes[0]);
     in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size()));
     if (static_cast<size_t>(in.gcount()) != packed.size()) {

@@ -199,6 +199,24 @@ TEST(ScanIo, TruncatedBinaryIsAnError) {
   EXPECT_NE(scan.message().find(path), std::string::npos);
 }
 
+// A binary_compressed body that announces 0 compressed bytes for a
+// non-empty cloud (fuzz_pcd: liblzf read its first control byte from a null
+// buffer) is refused with a message, not handed to the decoder.
+TEST(ScanIo, EmptyLzfBodyIsAnError) {
+  const std::string path = TempPath("empty_lzf.pcd");
+  std::string pcd =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary_compressed\n";
+  const uint32_t sizes[2] = {0, 24};
+  pcd.append(reinterpret_cast<const char*>(sizes), sizeof(sizes));
+  pcd.append(16, '\x01');
+  WriteText(path, pcd);
+  auto scan = ReadScan(path);
+  ASSERT_FALSE(scan.ok());
+  EXPECT_NE(scan.message().find("no LZF data for 24 bytes"), std::string::npos) << scan.message();
+  EXPECT_NE(scan.message().find(path), std::string::npos);
+}
+
 // Header combinations the binary decoder cannot read are refused before the
 // body is touched (fuzz_pcd: TYPE F with SIZE 2 read 4 bytes past the body).
 TEST(ScanIo, ImpossibleFieldLayoutsAreErrors) {
