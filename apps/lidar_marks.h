@@ -48,7 +48,7 @@ class LidarMarks {
   void SeeFrom(const Eigen::Vector3d& fix_ecef_m);
   Status Close();  // nlos.csv, skyplot.csv, bus_edges.csv, boxes.csv
 
-  double lag_s() const { return marker_->options().track ? marker_->options().track_lag_s : 0.0; }
+  bool Due(GpsTime epoch, GpsTime newest) const { return marker_->Due(epoch, newest); }  // LidarNlosMarker::Due
   int applied() const { return applied_; }             // satellite-epochs marked NLOS
   int epochs_served() const { return epochs_served_; }  // epochs a scan served
   int scans_detected() const { return marker_->scans_detected(); }

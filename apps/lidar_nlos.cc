@@ -398,7 +398,7 @@ void LidarNlosMarker::Observe(GpsTime t, const RigMotion& motion) {
   motion_.push_back(s);
   // Kept as far back as a scan can still be tracked or marked from (a day-long log holds what a minute does).
   const perception::TrackerOptions& to = tracker_.options();
-  const double keep_s = options_.track_lag_s + std::max(to.max_hidden_s, to.face_keep_s) + 10.0;
+  const double keep_s = options_.track_lag_s + to.LongestLife_s() + 10.0;
   size_t old = 0;
   while (old + 1 < motion_.size() && motion_[old].time < t - keep_s) ++old;
   if (old > 0) motion_.erase(motion_.begin(), motion_.begin() + static_cast<long>(old));
@@ -538,7 +538,7 @@ Result<bool> LidarNlosMarker::TrackScans(GpsTime t) {
   while (next_track_scan_ < scans_.size() && scans_[next_track_scan_].time <= t + options_.match_tolerance_s) {
     const size_t i = next_track_scan_++;
     const GpsTime ts = scans_[i].time;
-    if (ts < t - std::max(tracker_.options().max_hidden_s, tracker_.options().face_keep_s)) continue;  // older than any track could live
+    if (ts < t - tracker_.options().LongestLife_s()) continue;  // older than any track could live
     UpdateTrackerWithScan(i, ts - t0, 1.0, &tracker_);
   }
   return true;

@@ -147,6 +147,10 @@ class LidarNlosMarker {
   const std::vector<LidarScanEntry>& scans() const { return scans_; }
   const LidarEpochReport& last() const { return last_; }
   const LidarNlosOptions& options() const { return options_; }
+  // The fixed lag in use (0 without tracking), and whether an observed
+  // epoch can be marked now that `newest` is observed.
+  double lag_s() const { return options_.track ? options_.track_lag_s : 0.0; }
+  bool Due(GpsTime epoch, GpsTime newest) const { return newest - epoch >= lag_s() - 1e-6; }
   const Eigen::Vector3d& antenna_in_lidar_m() const { return antenna_in_lidar_m_; }
   const perception::DetectorOptions& detector_options() const { return detector_.options(); }
   int scans_detected() const { return static_cast<int>(cache_.size()); }

@@ -223,7 +223,6 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
   int epochs = 0, matched = 0, no_position = 0, skyplots = 0, nlos_marks = 0;
   // An epoch is observed at once (the rig's motion) and marked once the
   // epochs up to --lidar_track_lag_s after it are read (the backward pass).
-  const double lag_s = marker.options().track ? marker.options().track_lag_s : 0.0;
   std::deque<MeasurementSet> pending;
   const auto mark = [&](MeasurementSet* set) -> Status {
     std::vector<LosMark> marks;
@@ -267,7 +266,7 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
     marker.Observe(set.time, MotionFromSet(set, pos));
     pending.push_back(std::move(set));
     const GpsTime newest = pending.back().time;
-    while (failed.ok() && !pending.empty() && newest - pending.front().time >= lag_s - 1e-6) {
+    while (failed.ok() && !pending.empty() && marker.Due(pending.front().time, newest)) {
       failed = mark(&pending.front());
       pending.pop_front();
     }

@@ -29,7 +29,6 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
   // An epoch read is observed by the LiDAR marks at once (the rig's motion),
   // and solved once the epochs up to --lidar_track_lag_s after it are read:
   // its marks then use the scans after it too (0: at once).
-  const double lag_s = run.lidar ? run.lidar->lag_s() : 0.0;
   std::deque<MeasurementSet> pending;
   const auto solve_epoch = [&](MeasurementSet* set) -> Status {
     // --iono=auto: the smoothed dual-frequency delays calibrate the broadcast
@@ -55,7 +54,7 @@ Result<RunSummary> RunSolve(const SolveConfig& config) {
     checks.Count(pending.back());
     if (run.lidar) run.lidar->Observe(&pending.back());
     const GpsTime newest = pending.back().time;
-    while (!pending.empty() && newest - pending.front().time >= lag_s - 1e-6) {
+    while (!pending.empty() && (!run.lidar || run.lidar->Due(pending.front().time, newest))) {
       const Status st = solve_epoch(&pending.front());
       if (!st.ok()) return st;
       pending.pop_front();

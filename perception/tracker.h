@@ -59,6 +59,8 @@ struct TrackerOptions {
   double face_keep_s = 8.0;              // a confirmed track whose face is seen well is kept this long after its last detection, s
   int face_confirm_hits = 3;             // ... once detected in this many scans
   int face_min_points = 20;              // ... its face seen well: at least this many returns at it
+  // The longest a track lives after its last detection, seconds.
+  double LongestLife_s() const { return max_hidden_s > face_keep_s ? max_hidden_s : face_keep_s; }
   std::string Validate() const;
 };
 
