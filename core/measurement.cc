@@ -1,6 +1,7 @@
 #include "core/measurement.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -90,6 +91,10 @@ std::string DualFrequencyIonosphereOptions::Validate() const {
   if (!(max_gap_s > 0.0)) return "measurement: dual-frequency ionosphere max_gap_s must be positive";
   if (!(max_jump_m > 0.0)) return "measurement: dual-frequency ionosphere max_jump_m must be positive";
   if (!(min_span_s >= 0.0)) return "measurement: dual-frequency ionosphere min_span_s must be >= 0";
+  if (!(sat_bias_sigma_m >= 0.0) || !std::isfinite(sat_bias_sigma_m))
+    return "measurement: dual-frequency ionosphere sat_bias_sigma_m must be >= 0";
+  if (!(scale_model_sigma >= 0.0) || !std::isfinite(scale_model_sigma))
+    return "measurement: dual-frequency ionosphere scale_model_sigma must be >= 0";
   return "";
 }
 
@@ -307,7 +312,7 @@ void UpdateGeometry(const Eigen::Vector3d& rx, const NavData& nav, const Measure
       m.iono_m = m.iono_dual_m;
     } else if (options.iono == IonoModel::kAuto && options.dual_iono.calibrate) {
       // The calibrated broadcast model (identity when not calibrated).
-      m.iono_m = m.iono_scale * m.iono_klobuchar_m + m.iono_bias_m;
+      m.iono_m = m.iono_scale * m.iono_klobuchar_m;
     } else {
       m.iono_m = m.iono_klobuchar_m;
     }
@@ -367,11 +372,14 @@ void DualFrequencyIonosphere::Apply(MeasurementSet* set, const NavData& nav, con
     if (!std::isfinite(m.iono_dual_m)) continue;
     Track& track = tracks_[m.sat.Index()];
     std::vector<Sample>& v = track.samples;
-    const double gap = v.empty() ? 0.0 : set->time - v.back().time;
-    if (track.code2 != m.code2 || gap > options_.max_gap_s || gap < 0.0) {
+    const bool seen = track.generation > 0;
+    const double gap = seen ? set->time - track.last_time : 0.0;
+    if (!seen || track.code2 != m.code2 || gap > options_.max_gap_s || gap < 0.0) {
       v.clear();
       track.code2 = m.code2;
+      ++track.generation;
     }
+    track.last_time = set->time;
     while (!v.empty() && set->time - v.front().time > options_.window_s) v.erase(v.begin());
     fit.clear();
     for (const Sample& sample : v) fit.emplace_back(sample.time - set->time, sample.iono_m);
@@ -394,6 +402,85 @@ void DualFrequencyIonosphere::Apply(MeasurementSet* set, const NavData& nav, con
     m.iono_dual_samples = static_cast<int>(fit.size());
   }
   if (options_.calibrate) Calibrate(set, nav, options, approx_ecef);
+}
+
+bool DualFrequencyIonosphere::UpdateWithSatelliteBiases(const MeasurementSet& set, const std::vector<double>& k,
+                                                        const std::vector<bool>& usable, int group,
+                                                        Calibration* c) const {
+  // The state: scale, bias, then one bias per satellite. Started from the
+  // 2-state prior; the scale and bias random walks are in c->cov already.
+  if (c->x.size() < 2) {
+    c->x = Eigen::Vector2d(c->scale, c->bias_m);
+    c->p = c->cov;
+    c->sats.clear();
+    c->generations.clear();
+  } else {
+    c->p.topLeftCorner<2, 2>() = c->cov;
+  }
+  // Satellites whose fit restarted (a gap, a change of code) or that are no
+  // longer tracked lose their state (marginalised: their rows dropped).
+  std::vector<int> keep = {0, 1};
+  std::vector<int> sats, generations;
+  for (size_t j = 0; j < c->sats.size(); ++j) {
+    const Track& track = tracks_[c->sats[j]];
+    if (track.generation != c->generations[j] || set.time - track.last_time > options_.max_gap_s) continue;
+    keep.push_back(static_cast<int>(j) + 2);
+    sats.push_back(c->sats[j]);
+    generations.push_back(c->generations[j]);
+  }
+  // New satellites of the group enter with 0 +- sat_bias_sigma_m.
+  std::vector<int> slot(set.meas.size(), -1);
+  std::vector<int> added;
+  for (size_t i = 0; i < set.meas.size(); ++i) {
+    if (!usable[i] || ClockGroup(set.meas[i].sat.system()) != group) continue;
+    const int index = set.meas[i].sat.Index();
+    const auto it = std::find(sats.begin(), sats.end(), index);
+    if (it != sats.end()) {
+      slot[i] = 2 + static_cast<int>(it - sats.begin());
+      continue;
+    }
+    slot[i] = 2 + static_cast<int>(sats.size());
+    sats.push_back(index);
+    generations.push_back(tracks_[index].generation);
+    added.push_back(slot[i]);
+  }
+  const int n = 2 + static_cast<int>(sats.size());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(n, n);
+  for (size_t a = 0; a < keep.size(); ++a) {
+    x[a] = c->x[keep[a]];
+    for (size_t b = 0; b < keep.size(); ++b) p(a, b) = c->p(keep[a], keep[b]);
+  }
+  const double prior = options_.sat_bias_sigma_m * options_.sat_bias_sigma_m;
+  for (const int j : added) p(j, j) = prior;
+  // Sequential updates, each smoothed delay with its variance times the
+  // epochs of its fit (consecutive fits share their data).
+  for (size_t i = 0; i < set.meas.size(); ++i) {
+    if (slot[i] < 0) continue;
+    const Measurement& m = set.meas[i];
+    const double r_var = m.iono_dual_var_m2 * std::max(1, m.iono_dual_samples);
+    Eigen::VectorXd h = Eigen::VectorXd::Zero(n);
+    h[0] = k[i];
+    h[1] = 1.0;
+    h[slot[i]] = 1.0;
+    const Eigen::VectorXd ph = p * h;
+    const double innovation_var = h.dot(ph) + r_var;
+    if (!(innovation_var > 0.0)) continue;
+    const Eigen::VectorXd gain = ph / innovation_var;
+    x += gain * (m.iono_dual_m - h.dot(x));
+    p -= gain * ph.transpose();
+    p = 0.5 * (p + p.transpose()).eval();
+  }
+  if (!x.allFinite() || !p.allFinite()) return false;
+  x[0] = std::clamp(x[0], 0.0, 10.0);
+  c->x = x;
+  c->p = p;
+  c->sats = std::move(sats);
+  c->generations = std::move(generations);
+  c->cov = p.topLeftCorner<2, 2>();
+  c->scale = x[0];
+  c->bias_m = x[1];
+  return true;
 }
 
 void DualFrequencyIonosphere::Calibrate(MeasurementSet* set, const NavData& nav, const MeasurementOptions& options,
@@ -437,34 +524,46 @@ void DualFrequencyIonosphere::Calibrate(MeasurementSet* set, const NavData& nav,
       c.cov(1, 1) += options_.bias_psd_m2ps * dt;
     }
     c.time = set->time;
-    // Update in information form: each smoothed delay with its variance
-    // times the epochs of its fit (consecutive fits share their data).
-    Eigen::Matrix2d info = c.cov.inverse();
-    Eigen::Vector2d rhs = info * Eigen::Vector2d(c.scale, c.bias_m);
-    for (size_t i = 0; i < set->meas.size(); ++i) {
-      if (!usable[i] || ClockGroup(set->meas[i].sat.system()) != group) continue;
-      const Measurement& m = set->meas[i];
-      const double r_var = m.iono_dual_var_m2 * std::max(1, m.iono_dual_samples);
-      const Eigen::Vector2d h(k[i], 1.0);
-      info += h * h.transpose() / r_var;
-      rhs += h * m.iono_dual_m / r_var;
+    if (options_.sat_bias_sigma_m > 0.0) {
+      if (!UpdateWithSatelliteBiases(*set, k, usable, group, &c)) continue;
+    } else {
+      // Update in information form: each smoothed delay with its variance
+      // times the epochs of its fit (consecutive fits share their data).
+      Eigen::Matrix2d info = c.cov.inverse();
+      Eigen::Vector2d rhs = info * Eigen::Vector2d(c.scale, c.bias_m);
+      for (size_t i = 0; i < set->meas.size(); ++i) {
+        if (!usable[i] || ClockGroup(set->meas[i].sat.system()) != group) continue;
+        const Measurement& m = set->meas[i];
+        const double r_var = m.iono_dual_var_m2 * std::max(1, m.iono_dual_samples);
+        const Eigen::Vector2d h(k[i], 1.0);
+        info += h * h.transpose() / r_var;
+        rhs += h * m.iono_dual_m / r_var;
+      }
+      const Eigen::Matrix2d cov = info.inverse();
+      const Eigen::Vector2d x = cov * rhs;
+      if (!x.allFinite() || !cov.allFinite()) continue;
+      c.cov = cov;
+      c.scale = std::clamp(x[0], 0.0, 10.0);
+      c.bias_m = x[1];
     }
-    const Eigen::Matrix2d cov = info.inverse();
-    const Eigen::Vector2d x = cov * rhs;
-    if (!x.allFinite() || !cov.allFinite()) continue;
-    c.cov = cov;
-    c.scale = std::clamp(x[0], 0.0, 10.0);
-    c.bias_m = x[1];
-    // The model's scale is used only when the filter rejects 1 by more than
-    // kScaleSignificance standard deviations; else the bias given a scale of
-    // 1 (the conditional mean), which the group's clock absorbs.
-    double scale = c.scale, bias = c.bias_m;
-    Eigen::Matrix2d used_cov = c.cov;
-    if (std::abs(c.scale - 1.0) < kScaleSignificance * std::sqrt(c.cov(0, 0))) {
-      scale = 1.0;
-      bias = c.bias_m + c.cov(1, 0) / c.cov(0, 0) * (1.0 - c.scale);
-      used_cov << 0.0, 0.0, 0.0, c.cov(1, 1) - c.cov(1, 0) * c.cov(1, 0) / c.cov(0, 0);
-    }
+    // The model's scale is used in full when the filter rejects 1 by more
+    // than kScaleSignificance + 1 standard deviations (the scale's variance
+    // plus scale_model_sigma^2), not at all below kScaleSignificance - 1,
+    // and in between in proportion: the correction changes smoothly as the
+    // filter converges, not in one step that a window's clock cannot follow.
+    // The bias is the one given the scale used (the conditional mean); it
+    // is the receiver's bias between the two codes, not in the tracked
+    // code's delay, so it only reports (the group's clock takes any common
+    // part).
+    const double model_var = options_.scale_model_sigma * options_.scale_model_sigma;
+    const double z = std::abs(c.scale - 1.0) / std::sqrt(c.cov(0, 0) + model_var);
+    const double weight = std::clamp(0.5 * (z - (kScaleSignificance - 1.0)), 0.0, 1.0);
+    const double scale = 1.0 + weight * (c.scale - 1.0);
+    const double bias = c.bias_m + c.cov(1, 0) / c.cov(0, 0) * (scale - c.scale);
+    Eigen::Matrix2d used_cov;
+    const double conditional_bias_var = c.cov(1, 1) - c.cov(1, 0) * c.cov(1, 0) / c.cov(0, 0);
+    used_cov << weight * weight * c.cov(0, 0), weight * c.cov(1, 0), weight * c.cov(1, 0),
+        weight * weight * c.cov(1, 1) + (1.0 - weight * weight) * conditional_bias_var;
     for (size_t i = 0; i < set->meas.size(); ++i) {
       Measurement& m = set->meas[i];
       if (!m.Modelled() || ClockGroup(m.sat.system()) != group) continue;

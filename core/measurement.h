@@ -84,8 +84,9 @@ struct Measurement {
   bool iono_from_dual = false;     // UpdateGeometry: iono_m is iono_dual_m (iono_free; auto without calibration)
   double iono_klobuchar_m = 0.0;   // the broadcast model's delay on the tracked band (UpdateGeometry)
   // --iono=auto with calibration (DualFrequencyIonosphere): the broadcast
-  // model scaled and shifted, iono = iono_scale K + iono_bias_m;
-  // iono_var_m2 is the variance of that delay (NaN: not calibrated).
+  // model scaled, iono = iono_scale K; iono_bias_m is the receiver's bias
+  // between the two codes (reported, not in the delay); iono_var_m2 is the
+  // variance of the delay (NaN: not calibrated).
   double iono_scale = 1.0;
   double iono_bias_m = 0.0;
   double iono_var_m2 = kMissing;
@@ -166,13 +167,24 @@ struct DualFrequencyIonosphereOptions {
   double scale_psd_per_s = 1e-5;       // random walk of the scale, 1/s (0.19 in an hour)
   double bias_psd_m2ps = 1e-4;         // random walk of the receiver's inter-frequency bias, m^2/s
   double min_elevation_deg = 20.0;     // satellites below this do not calibrate (multipath of both codes), deg
+  // Each satellite's own constant error of its dual-frequency delay (the
+  // code biases that no broadcast group delay removes, e.g. GPS P1-C1 where
+  // C1 stands for P1, and the slow multipath of two codes): a state of the
+  // filter per satellite, 0 +- this, m on the tracked band. 0: none (every
+  // epoch's delay counts as independent of the last ones').
+  double sat_bias_sigma_m = 0.3;
+  // The spread of the scale that one scale cannot tell from the broadcast
+  // model's own error of shape (its map of the vertical delay, its day
+  // curve) and from the slow errors of two codes: the scale is used only
+  // when it departs from 1 by kScaleSignificance sqrt(var + this^2).
+  double scale_model_sigma = 0.2;
   std::string Validate() const;
 };
 
 struct MeasurementOptions {
   std::array<bool, kNumSystems> systems{true, true, true, true, true, false, false};  // G R E C J S I
   EphemerisSelectionOptions ephemeris;
-  IonoModel iono = IonoModel::kKlobuchar;
+  IonoModel iono = IonoModel::kAuto;
   bool beidou_klobuchar = true;  // BeiDou satellites use the BDS coefficients when the nav file has them
   bool troposphere = true;       // Saastamoinen
   TroposphereOptions tropo;
@@ -228,10 +240,21 @@ const char* ClockGroupName(int group);
 // epochs in its fit (the fits of consecutive epochs share their data), and
 // only satellites above min_elevation_deg count (multipath of two codes).
 // Every satellite of the group, with or without a second code, gets
-// alpha K + b, alpha only when it departs from 1 by more than
-// kScaleSignificance standard deviations (b then conditioned on alpha = 1;
-// b itself goes into the group's clock). iono_var_m2 is the variance of
-// that delay.
+// alpha_used K: alpha_used is 1 while alpha is within kScaleSignificance - 1
+// standard deviations of 1 (the filter's variance plus
+// scale_model_sigma^2), alpha beyond kScaleSignificance + 1, and in between
+// in proportion, so that the correction does not step. b is between the
+// two codes, not in the tracked code's delay: it is reported
+// (iono_bias_m, conditioned on alpha_used), not applied. iono_var_m2 is the
+// variance of the delay.
+//
+// With sat_bias_sigma_m > 0 the model is I_s = alpha K_s + b + c_s + e_s:
+// each satellite's constant error c_s (0 +- sat_bias_sigma_m, kept while the
+// satellite's fit goes on, dropped when it restarts after a gap or a change
+// of code) is a state of the filter too. A satellite then tells the scale
+// only through the change of K_s along its pass and the spread of K_s over
+// many satellites, not by repeating its bias every epoch, so a few
+// satellites' code biases no longer make a scale "significant".
 inline constexpr double kScaleSignificance = 3.0;
 class DualFrequencyIonosphere {
  public:
@@ -249,6 +272,12 @@ class DualFrequencyIonosphere {
     double scale = 1.0, bias_m = 0.0;
     Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
     GpsTime time;
+    // With sat_bias_sigma_m > 0: the filter's state (scale, bias, then one
+    // bias per satellite of sats, m) and its covariance.
+    std::vector<int> sats;         // SatId::Index() of each satellite state
+    std::vector<int> generations;  // the satellite's Track::generation when its state was made
+    Eigen::VectorXd x;
+    Eigen::MatrixXd p;
   };
   const Calibration& calibration(int clock_group) const { return calibration_[clock_group]; }
 
@@ -260,9 +289,15 @@ class DualFrequencyIonosphere {
   struct Track {
     std::string code2;
     std::vector<Sample> samples;  // oldest first, within window_s of the last
+    GpsTime last_time;            // of the last delay
+    int generation = 0;           // counts the restarts after a gap or a change of code
   };
   void Calibrate(MeasurementSet* set, const NavData& nav, const MeasurementOptions& options,
                  const Eigen::Vector3d& approx_ecef);
+  // The update of Calibrate with a state per satellite (sat_bias_sigma_m > 0);
+  // false when it did not give a finite state.
+  bool UpdateWithSatelliteBiases(const MeasurementSet& set, const std::vector<double>& k,
+                                 const std::vector<bool>& usable, int group, Calibration* c) const;
   DualFrequencyIonosphereOptions options_;
   std::array<Track, kMaxSatIndex> tracks_;
   std::array<Calibration, kNumClockGroups> calibration_;

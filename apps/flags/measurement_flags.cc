@@ -58,6 +58,14 @@ const FlagGroup<MeasurementOptions>& MeasurementFlags() {
                 "--iono=auto: time a satellite's fit must span (and 5 delays) before it calibrates the broadcast "
                 "model, s",
                 &M::dual_iono, &DualFrequencyIonosphereOptions::min_span_s),
+          Field("iono_sat_bias_m",
+                "--iono=auto: each satellite's own constant error of its dual-frequency delay (code biases no "
+                "group delay removes), a state of the calibration per satellite, 0 +- this, m (0: none)",
+                &M::dual_iono, &DualFrequencyIonosphereOptions::sat_bias_sigma_m),
+          Field("iono_scale_model_sigma",
+                "--iono=auto: spread of the broadcast model's scale that is its own error of shape, not a scale; "
+                "the calibrated scale is used from 2 to 4 sqrt(var + this^2) away from 1, gradually",
+                &M::dual_iono, &DualFrequencyIonosphereOptions::scale_model_sigma),
           Field("iono_calibrate",
                 "--iono=auto: scale the broadcast model to the dual-frequency delays (false: each satellite's own "
                 "smoothed delay, Klobuchar for the rest)",

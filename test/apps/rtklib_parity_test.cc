@@ -74,6 +74,7 @@ SolveConfig RtklibLikeConfig(const Station& s, const std::string& dir, const std
   c.measurement.systems.fill(false);
   for (char letter : s.systems) c.measurement.systems[static_cast<int>(*SystemFromLetter(letter))] = true;
   c.modes = {"wls_esf"};
+  c.measurement.iono = IonoModel::kKlobuchar;  // spp.conf: broadcast ionosphere (our default is auto)
   c.snapshot.weighting = WeightingModel::kRtklib;
   c.snapshot.elevation_mask_deg = 10.0;
   c.snapshot.cn0_mask_dbhz = 0.0;

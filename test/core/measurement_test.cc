@@ -352,52 +352,121 @@ TEST(DualFrequencyIonosphere, KeepsTheTrendRemovesTheNoiseAndRestartsOnJumps) {
 
 // Calibration of the broadcast model: dual-frequency delays that are 2.5
 // times Klobuchar plus a receiver inter-frequency bias of 3 m (and 0.5 m of
-// code noise): the filter's scale goes to 2.5 and a single-frequency
-// satellite of the same clock group gets 2.5 K + b. With delays that are
-// Klobuchar (plus the same bias) the scale stays exactly 1.
+// code noise): the filter's scale goes to 2.5, its bias to 3 m, and a
+// single-frequency satellite of the same clock group gets 2.5 K (the bias
+// is between the two codes, not in the tracked code's delay). With delays
+// that are Klobuchar (plus the same bias) the scale used stays exactly 1.
+// Both with the per-satellite bias states (the default) and without.
 TEST(DualFrequencyIonosphere, CalibratesTheBroadcastModelScaleAndReceiverBias) {
+  constexpr int kEpochs = 1800;
   const NavData nav = NavWithIono();
   const MeasurementOptions mo;
-  for (const double truth_scale : {2.5, 1.0}) {
-    DualFrequencyIonosphere iono;
-    std::mt19937 rng(11);
-    std::normal_distribution<double> noise(0.0, 0.5);
+  for (const double sat_bias_sigma : {0.0, DualFrequencyIonosphereOptions{}.sat_bias_sigma_m}) {
+    for (const double truth_scale : {2.5, 1.0}) {
+      SCOPED_TRACE("sat_bias_sigma_m " + std::to_string(sat_bias_sigma) + ", truth " + std::to_string(truth_scale));
+      DualFrequencyIonosphereOptions options;
+      options.sat_bias_sigma_m = sat_bias_sigma;
+      DualFrequencyIonosphere iono(options);
+      std::mt19937 rng(11);
+      std::normal_distribution<double> noise(0.0, 0.5);
+      MeasurementSet set;
+      for (int k = 0; k < kEpochs; ++k) {
+        set = MakeSky(HongKongEcef(), OpenSky(), {}, GpsTime(2051, 46800.0 + k));
+        UpdateGeometry(HongKongEcef(), nav, MeasurementOptions{}, &set);  // Klobuchar at the receiver
+        for (size_t i = 0; i < set.meas.size(); ++i) {
+          Measurement& m = set.meas[i];
+          if (m.sat.system() != GnssSystem::kGps || i == 0) continue;  // G02 and BeiDou: single frequency
+          m.code2 = "C2W";
+          m.iono_dual_m = truth_scale * m.iono_klobuchar_m + 3.0 + noise(rng);
+        }
+        iono.Apply(&set, nav, mo, HongKongEcef());
+      }
+      const DualFrequencyIonosphere::Calibration& gps = iono.calibration(0);
+      ASSERT_TRUE(gps.active);
+      EXPECT_FALSE(iono.calibration(3).active);  // no BeiDou satellite has two codes
+      MeasurementOptions automatic;
+      automatic.iono = IonoModel::kAuto;
+      const Measurement g02_before = set.meas[0];
+      set.atmosphere_at_ecef_m.setConstant(std::numeric_limits<double>::quiet_NaN());  // not the reuse of the last call
+      UpdateGeometry(HongKongEcef(), nav, automatic, &set);
+      const Measurement& g02 = set.meas[0];
+      EXPECT_FALSE(std::isfinite(g02_before.iono_dual_m));
+      if (truth_scale > 1.0) {
+        EXPECT_NEAR(gps.scale, 2.5, 0.1);
+        EXPECT_NEAR(gps.bias_m, 3.0, 0.5);
+        EXPECT_DOUBLE_EQ(g02.iono_scale, gps.scale);  // far beyond the significance: used in full
+        EXPECT_NEAR(g02.iono_m, 2.5 * g02.iono_klobuchar_m, 0.1 * g02.iono_klobuchar_m);
+        EXPECT_NEAR(g02.iono_bias_m, 3.0, 0.5);
+        EXPECT_GT(g02.iono_var_m2, 0.0);
+      } else {
+        EXPECT_DOUBLE_EQ(g02.iono_scale, 1.0);  // not significant: the model's own scale
+        EXPECT_DOUBLE_EQ(g02.iono_m, g02.iono_klobuchar_m);
+        EXPECT_NEAR(g02.iono_bias_m, 3.0, 0.3);
+      }
+      // BeiDou (no calibration): Klobuchar as it is.
+      const Measurement& c07 = set.meas[8];
+      EXPECT_EQ(c07.sat.system(), GnssSystem::kBeidou);
+      EXPECT_DOUBLE_EQ(c07.iono_m, c07.iono_klobuchar_m);
+    }
+  }
+}
+
+// A quiet ionosphere (the delays are Klobuchar, plus the receiver's 3 m)
+// seen through per-satellite code biases that no group delay removes
+// (+-0.4 m, constant over the pass, as GPS P1-C1 where C1 stands for P1):
+// without the per-satellite states the filter counts each satellite's bias
+// again every epoch and finds a scale "significant" that is not there; with
+// them (the default) the scale used stays 1. The same biases under a 2.5
+// times Klobuchar ionosphere: the scale is still found. 30 minutes, 1 Hz.
+TEST(DualFrequencyIonosphere, PerSatelliteBiasesDoNotMakeAScale) {
+  constexpr int kEpochs = 1800;
+  const NavData nav = NavWithIono();
+  const MeasurementOptions mo;
+  const std::vector<double> sat_bias = {0.0, 0.4, -0.4, 0.3, -0.3, 0.4, -0.4, 0.3, -0.3, 0.2, -0.2, 0.4};
+  struct Case {
+    bool states;  // the defaults (per-satellite states); else the filter of scale and bias alone
+    double truth_scale;
+    bool scale_used;
+  };
+  DualFrequencyIonosphereOptions without;
+  without.sat_bias_sigma_m = 0.0;
+  without.scale_model_sigma = 0.0;
+  for (const Case& c : {Case{false, 1.0, true}, Case{true, 1.0, false}, Case{true, 2.5, true}}) {
+    SCOPED_TRACE(std::string(c.states ? "states" : "no states") + ", truth " + std::to_string(c.truth_scale));
+    DualFrequencyIonosphere iono(c.states ? DualFrequencyIonosphereOptions{} : without);
+    std::mt19937 rng(12);
+    std::normal_distribution<double> noise(0.0, 0.3);
     MeasurementSet set;
-    for (int k = 0; k < 300; ++k) {
+    for (int k = 0; k < kEpochs; ++k) {
       set = MakeSky(HongKongEcef(), OpenSky(), {}, GpsTime(2051, 46800.0 + k));
-      UpdateGeometry(HongKongEcef(), nav, MeasurementOptions{}, &set);  // Klobuchar at the receiver
+      UpdateGeometry(HongKongEcef(), nav, MeasurementOptions{}, &set);
       for (size_t i = 0; i < set.meas.size(); ++i) {
         Measurement& m = set.meas[i];
-        if (m.sat.system() != GnssSystem::kGps || i == 0) continue;  // G02 and BeiDou: single frequency
+        if (m.sat.system() != GnssSystem::kGps || i == 0) continue;
         m.code2 = "C2W";
-        m.iono_dual_m = truth_scale * m.iono_m + 3.0 + noise(rng);
+        m.iono_dual_m = c.truth_scale * m.iono_klobuchar_m + 3.0 + sat_bias[i % sat_bias.size()] + noise(rng);
       }
       iono.Apply(&set, nav, mo, HongKongEcef());
     }
-    const DualFrequencyIonosphere::Calibration& gps = iono.calibration(0);
-    ASSERT_TRUE(gps.active);
-    EXPECT_FALSE(iono.calibration(3).active);  // no BeiDou satellite has two codes
     MeasurementOptions automatic;
     automatic.iono = IonoModel::kAuto;
-    const Measurement g02_before = set.meas[0];
-    set.atmosphere_at_ecef_m.setConstant(std::numeric_limits<double>::quiet_NaN());  // not the reuse of the last call
+    set.atmosphere_at_ecef_m.setConstant(std::numeric_limits<double>::quiet_NaN());
     UpdateGeometry(HongKongEcef(), nav, automatic, &set);
     const Measurement& g02 = set.meas[0];
-    EXPECT_FALSE(std::isfinite(g02_before.iono_dual_m));
-    if (truth_scale > 1.0) {
-      EXPECT_NEAR(gps.scale, 2.5, 0.1);
-      EXPECT_NEAR(gps.bias_m, 3.0, 0.5);
-      EXPECT_DOUBLE_EQ(g02.iono_scale, gps.scale);
-      EXPECT_NEAR(g02.iono_m, 2.5 * g02.iono_klobuchar_m + 3.0, 0.5);
-      EXPECT_GT(g02.iono_var_m2, 0.0);
+    if (c.scale_used) {
+      EXPECT_GT(std::abs(g02.iono_scale - 1.0), 0.05);
+      if (c.truth_scale > 1.0) {
+        // Found and used in full, though the satellites' states take a part
+        // of it (1.86 here: these biases happen to follow the model's delay;
+        // the filter without the states ends at 2.07 and at 0.57 on the
+        // quiet day).
+        EXPECT_GT(g02.iono_scale, 1.5);
+        EXPECT_LT(g02.iono_scale, 2.7);
+      }
     } else {
-      EXPECT_DOUBLE_EQ(g02.iono_scale, 1.0);  // not significant: the model's own scale
-      EXPECT_NEAR(g02.iono_m, g02.iono_klobuchar_m + 3.0, 0.3);
+      EXPECT_DOUBLE_EQ(g02.iono_scale, 1.0);
+      EXPECT_DOUBLE_EQ(g02.iono_m, g02.iono_klobuchar_m);
     }
-    // BeiDou (no calibration): Klobuchar as it is.
-    const Measurement& c07 = set.meas[8];
-    EXPECT_EQ(c07.sat.system(), GnssSystem::kBeidou);
-    EXPECT_DOUBLE_EQ(c07.iono_m, c07.iono_klobuchar_m);
   }
 }
 
