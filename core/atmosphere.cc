@@ -59,6 +59,29 @@ double KlobucharBdsDelayB1I(const KlobucharCoefficients& k, GpsTime t, const Llh
   return kSpeedOfLight_mps * vertical_s * mapping;
 }
 
+TroposphereOptions Unb3mSeaLevelWeather(double lat_rad, double day_of_year) {
+  // Rows at |lat| = 15, 30, 45, 60, 75 deg: average and seasonal amplitude.
+  static constexpr double kLat[5] = {15.0, 30.0, 45.0, 60.0, 75.0};
+  static constexpr double kPressureAvg[5] = {1013.25, 1017.25, 1015.75, 1011.75, 1013.00};  // hPa
+  static constexpr double kPressureAmp[5] = {0.0, -3.75, -2.25, -1.75, -0.50};
+  static constexpr double kTemperatureAvg[5] = {299.65, 294.15, 283.15, 272.15, 263.65};  // K
+  static constexpr double kTemperatureAmp[5] = {0.0, 7.0, 11.0, 15.0, 14.5};
+  static constexpr double kHumidityAvg[5] = {75.0, 80.0, 76.0, 77.5, 82.5};  // %
+  static constexpr double kHumidityAmp[5] = {0.0, 0.0, -1.0, -2.5, 2.5};
+  const double lat_deg = std::clamp(std::abs(lat_rad) / kDegToRad, kLat[0], kLat[4]);
+  int row = 0;
+  while (row < 3 && lat_deg > kLat[row + 1]) ++row;
+  const double f = (lat_deg - kLat[row]) / (kLat[row + 1] - kLat[row]);
+  const auto at = [&](const double* table) { return table[row] + f * (table[row + 1] - table[row]); };
+  const double d_min = lat_rad >= 0.0 ? 28.0 : 211.0;
+  const double season = std::cos(2.0 * kPi * (day_of_year - d_min) / 365.25);
+  TroposphereOptions o;
+  o.sea_level_pressure_hpa = at(kPressureAvg) - at(kPressureAmp) * season;
+  o.sea_level_temperature_c = at(kTemperatureAvg) - at(kTemperatureAmp) * season - 273.15;
+  o.relative_humidity = (at(kHumidityAvg) - at(kHumidityAmp) * season) / 100.0;
+  return o;
+}
+
 double SaastamoinenDelay(const Llh& rx, double elevation_rad, const TroposphereOptions& o) {
   if (rx.height_m < -100.0 || rx.height_m > 1e4 || elevation_rad <= 0.0) return 0.0;
   // Standard atmosphere at the receiver height.

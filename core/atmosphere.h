@@ -23,6 +23,14 @@ struct TroposphereOptions {
   double sea_level_temperature_c = 15.0;
   double sea_level_pressure_hpa = 1013.25;
 };
+// Mean-sea-level weather of the UNB3m climatology (Leandro, Santos and
+// Langley 2006: the pressure and temperature of RTCA MOPS DO-229, UNB3m's
+// relative humidity) for a latitude and a day of year: each value is
+// avg(|lat|) - amp(|lat|) cos(2 pi (doy - d_min) / 365.25), d_min 28 in the
+// north and 211 in the south, linear in |lat| between the rows at 15, 30,
+// 45, 60 and 75 degrees and constant beyond them. As TroposphereOptions,
+// for SaastamoinenDelay to bring to the receiver's height.
+TroposphereOptions Unb3mSeaLevelWeather(double lat_rad, double day_of_year);
 // Saastamoinen slant delay in metres, standard atmosphere at the receiver
 // height; 0 below the horizon or for heights outside [-100 m, 10 km].
 double SaastamoinenDelay(const Llh& receiver, double elevation_rad, const TroposphereOptions& options = {});

@@ -77,6 +77,14 @@ const char* IonoModelName(IonoModel model) {
   return "?";
 }
 
+const char* TropoWeatherName(TropoWeather weather) {
+  switch (weather) {
+    case TropoWeather::kStandard: return "standard";
+    case TropoWeather::kUnb3m: return "unb3m";
+  }
+  return "?";
+}
+
 bool ParseIonoModel(const std::string& text, IonoModel* model) {
   if (text == "none") *model = IonoModel::kNone;
   else if (text == "klobuchar") *model = IonoModel::kKlobuchar;
@@ -255,6 +263,11 @@ void UpdateGeometry(const Eigen::Vector3d& rx, const NavData& nav, const Measure
   const bool near_surface = std::abs(llh.height_m) < 1.0e5;
   const Eigen::Matrix3d r_enu_ecef = RotationEnuFromEcef(llh);
   const bool bds_iono = options.beidou_klobuchar && nav.bds_iono.valid;
+  TroposphereOptions weather = options.tropo;
+  if (options.tropo_weather == TropoWeather::kUnb3m) {
+    const CalendarTime cal = set->time.ToCalendar();
+    weather = Unb3mSeaLevelWeather(llh.lat_rad, DayOfYear(cal) + (cal.hour + cal.minute / 60.0) / 24.0);
+  }
   // (a NaN distance, the first call, compares false)
   const bool reuse_atmosphere =
       near_surface && (rx - set->atmosphere_at_ecef_m).norm() < kAtmosphereReuseDistance_m;
@@ -316,7 +329,7 @@ void UpdateGeometry(const Eigen::Vector3d& rx, const NavData& nav, const Measure
     } else {
       m.iono_m = m.iono_klobuchar_m;
     }
-    m.tropo_m = options.troposphere ? SaastamoinenDelay(llh, m.azel.elevation_rad, options.tropo) : 0.0;
+    m.tropo_m = options.troposphere ? SaastamoinenDelay(llh, m.azel.elevation_rad, weather) : 0.0;
   }
 }
 

@@ -141,6 +141,11 @@ struct MeasurementSet {
 //              smoothed delay where it has two codes, Klobuchar for the rest.
 enum class IonoModel { kNone, kKlobuchar, kIonoFree, kAuto };
 const char* IonoModelName(IonoModel model);
+// The weather the Saastamoinen troposphere assumes: the standard atmosphere
+// of TroposphereOptions (as RTKLIB), or the UNB3m climatology of the
+// receiver's latitude and the day of year (Unb3mSeaLevelWeather).
+enum class TropoWeather { kStandard, kUnb3m };
+const char* TropoWeatherName(TropoWeather weather);
 bool ParseIonoModel(const std::string& text, IonoModel* model);
 // Which satellite group delays are applied (docs/conventions.md, "Group
 // delays"). Each signal's delay T is relative to the reference of the
@@ -187,7 +192,8 @@ struct MeasurementOptions {
   IonoModel iono = IonoModel::kAuto;
   bool beidou_klobuchar = true;  // BeiDou satellites use the BDS coefficients when the nav file has them
   bool troposphere = true;       // Saastamoinen
-  TroposphereOptions tropo;
+  TroposphereOptions tropo;     // the weather with TropoWeather::kStandard
+  TropoWeather tropo_weather = TropoWeather::kStandard;
   GroupDelayModel group_delay = GroupDelayModel::kIcd;
   DualFrequencyIonosphereOptions dual_iono;  // --iono=auto
   std::string Validate() const;

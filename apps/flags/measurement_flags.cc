@@ -73,6 +73,10 @@ const FlagGroup<MeasurementOptions>& MeasurementFlags() {
           Switch("beidou_iono", "Klobuchar coefficients for BeiDou: bds (its own when the nav file has them) or gps",
                  &M::beidou_klobuchar, "bds", "gps"),
           Switch("tropo", "troposphere model: saastamoinen or none", &M::troposphere, "saastamoinen", "none"),
+          Choice("tropo_weather",
+                 "weather of the troposphere model: standard (15 C, 1013.25 hPa, 70 % at sea level, as RTKLIB) or "
+                 "unb3m (the UNB3m climatology of the latitude and day of year); docs/snapshot_solvers.md",
+                 TropoWeatherName, {TropoWeather::kStandard, TropoWeather::kUnb3m}, &M::tropo_weather),
           Choice("group_delay",
                  "satellite group delays: icd, or rtklib243 (as RTKLIB 2.4.3: Galileo BGD E5a/E1 for every message)",
                  std::vector<std::pair<std::string, GroupDelayModel>>{{"icd", GroupDelayModel::kIcd},

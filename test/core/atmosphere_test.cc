@@ -66,5 +66,43 @@ TEST(Saastamoinen, StandardAtmosphereValues) {
   EXPECT_EQ(SaastamoinenDelay(Llh{0, 0, 20000.0}, 1.0), 0.0);
 }
 
+// The UNB3m climatology: its table rows, the season's phase (coldest on
+// day 28 in the north, 211 in the south), linear between the rows, constant
+// beyond 15 and 75 degrees; and the wet delay it gives in a tropical summer
+// is larger than the standard atmosphere's.
+TEST(Unb3m, TableRowsSeasonsAndInterpolation) {
+  const double deg = kDegToRad;
+  TroposphereOptions t = Unb3mSeaLevelWeather(45.0 * deg, 28.0);  // mid-latitude winter
+  EXPECT_NEAR(t.sea_level_pressure_hpa, 1015.75 + 2.25, 1e-9);
+  EXPECT_NEAR(t.sea_level_temperature_c, 283.15 - 11.0 - 273.15, 1e-9);
+  EXPECT_NEAR(t.relative_humidity, 0.77, 1e-12);
+  t = Unb3mSeaLevelWeather(45.0 * deg, 28.0 + 365.25 / 2.0);  // summer
+  EXPECT_NEAR(t.sea_level_temperature_c, 283.15 + 11.0 - 273.15, 1e-9);
+  EXPECT_NEAR(t.relative_humidity, 0.75, 1e-12);
+  const TroposphereOptions south = Unb3mSeaLevelWeather(-45.0 * deg, 211.0);  // southern winter
+  EXPECT_NEAR(south.sea_level_temperature_c, 283.15 - 11.0 - 273.15, 1e-9);
+  // Tropics: no season; beyond the table, its last rows.
+  for (const double doy : {1.0, 100.0, 200.0}) {
+    const TroposphereOptions tropics = Unb3mSeaLevelWeather(5.0 * deg, doy);
+    EXPECT_NEAR(tropics.sea_level_pressure_hpa, 1013.25, 1e-9);
+    EXPECT_NEAR(tropics.sea_level_temperature_c, 26.5, 1e-9);
+    EXPECT_NEAR(tropics.relative_humidity, 0.75, 1e-12);
+  }
+  EXPECT_NEAR(Unb3mSeaLevelWeather(89.0 * deg, 28.0).sea_level_temperature_c, 263.65 - 14.5 - 273.15, 1e-9);
+  // Half way between 15 and 30 degrees at the equinox-like day 28 + 91.3 (cos = 0): the mean of the rows.
+  t = Unb3mSeaLevelWeather(22.5 * deg, 28.0 + 365.25 / 4.0);
+  EXPECT_NEAR(t.sea_level_pressure_hpa, 0.5 * (1013.25 + 1017.25), 1e-9);
+  EXPECT_NEAR(t.sea_level_temperature_c, 0.5 * (299.65 + 294.15) - 273.15, 1e-9);
+  EXPECT_NEAR(t.relative_humidity, 0.775, 1e-12);
+  // Hong Kong in April: warmer and wetter than the standard atmosphere, so
+  // a longer zenith delay (the wet part), and the same hydrostatic part
+  // within 1 cm.
+  const Llh hk{22.3 * deg, 114.2 * deg, 0.0};
+  const double standard = SaastamoinenDelay(hk, kPi / 2);
+  const double climatology = SaastamoinenDelay(hk, kPi / 2, Unb3mSeaLevelWeather(hk.lat_rad, 113.0));
+  EXPECT_GT(climatology - standard, 0.08);
+  EXPECT_LT(climatology - standard, 0.20);
+}
+
 }  // namespace
 }  // namespace skygraph

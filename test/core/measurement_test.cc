@@ -42,6 +42,28 @@ TEST(UpdateGeometry, RecoversTheSkyOfTheFixture) {
   }
 }
 
+// --tropo_weather=unb3m: each satellite's delay is Saastamoinen with the
+// climatology's weather of the receiver's latitude and the epoch's day.
+TEST(UpdateGeometry, TroposphereWeatherFromTheClimatology) {
+  const Eigen::Vector3d rx = HongKongEcef();
+  const GpsTime t(2051, 46800.0);
+  MeasurementSet standard = MakeSky(rx, OpenSky(), {}, t);
+  UpdateGeometry(rx, NavWithIono(), MeasurementOptions{}, &standard);
+  MeasurementOptions options;
+  options.tropo_weather = TropoWeather::kUnb3m;
+  MeasurementSet climatology = MakeSky(rx, OpenSky(), {}, t);
+  UpdateGeometry(rx, NavWithIono(), options, &climatology);
+  const Llh llh = EcefToLlh(rx);
+  const CalendarTime cal = t.ToCalendar();
+  const TroposphereOptions weather =
+      Unb3mSeaLevelWeather(llh.lat_rad, DayOfYear(cal) + (cal.hour + cal.minute / 60.0) / 24.0);
+  for (size_t i = 0; i < standard.meas.size(); ++i) {
+    const Measurement& m = climatology.meas[i];
+    EXPECT_DOUBLE_EQ(m.tropo_m, SaastamoinenDelay(llh, m.azel.elevation_rad, weather)) << m.sat.ToString();
+    EXPECT_GT(m.tropo_m, standard.meas[i].tropo_m) << m.sat.ToString();  // Hong Kong: warmer and wetter
+  }
+}
+
 TEST(UpdateGeometry, AtmosphereIsReusedOnlyOverTheLastCentimetre) {
   const Eigen::Vector3d rx = HongKongEcef();
   const NavData nav = NavWithIono();
