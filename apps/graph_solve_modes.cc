@@ -28,7 +28,9 @@ std::vector<ModeEpoch> WindowSolveMode::Finish() { return FromGraphs(window_.Flu
 
 BatchSolveMode::BatchSolveMode(const GraphOptions& graph, const SnapshotOptions& init, const NavData& nav,
                                const MeasurementOptions& measurement, const Eigen::Vector3d& start_ecef_m)
-    : init_(init, nav, measurement, start_ecef_m), batch_(graph, nav, measurement) {}
+    : init_(init, nav, measurement, start_ecef_m),
+      batch_(graph, nav, measurement),
+      final_scale_(measurement.iono == IonoModel::kAuto && measurement.dual_iono.fgo_final_scale) {}
 
 std::vector<ModeEpoch> BatchSolveMode::AddEpoch(MeasurementSet* set) {
   MeasurementSet graph_set = *set;
@@ -36,6 +38,11 @@ std::vector<ModeEpoch> BatchSolveMode::AddEpoch(MeasurementSet* set) {
   return FromGraphs(batch_.AddEpoch(graph_set, snapshot));
 }
 
-std::vector<ModeEpoch> BatchSolveMode::Finish() { return FromGraphs(batch_.Finish()); }
+std::vector<ModeEpoch> BatchSolveMode::Finish() {
+  if (final_scale_ && iono_ != nullptr) {
+    return FromGraphs(batch_.Finish([this](MeasurementSet* set) { return iono_->ApplyFinalScale(set); }));
+  }
+  return FromGraphs(batch_.Finish());
+}
 
 }  // namespace skygraph

@@ -42,10 +42,15 @@ class BatchSolveMode : public SolveMode {
   std::optional<int> prior_resets() const override { return batch_.prior_resets(); }
   // Measurement sets held now (BatchSolver::HeldSets).
   int held_sets() const { return batch_.HeldSets(); }
+  // With --iono_fgo_final_scale, Finish gives every held epoch the
+  // calibration's scale of the log's end before it solves.
+  void UseIonoCalibration(const DualFrequencyIonosphere* iono) override { iono_ = iono; }
 
  private:
   ChainedSnapshotSolver init_;
   BatchSolver batch_;
+  bool final_scale_ = false;
+  const DualFrequencyIonosphere* iono_ = nullptr;
 };
 
 }  // namespace skygraph

@@ -23,6 +23,7 @@ class ModeRun {
   // The estimates the mode still holds, then closes the outputs.
   Result<ModeSummary> Finish();
   const SolveMode& mode() const { return *mode_; }
+  void UseIonoCalibration(const DualFrequencyIonosphere* iono) { mode_->UseIonoCalibration(iono); }
 
  private:
   ModeRun(std::string name, std::unique_ptr<SolveMode> mode, const SolveConfig& config);

@@ -58,6 +58,9 @@ class SolveMode {
   virtual std::optional<TdcpStats> tdcp_stats() const { return std::nullopt; }
   // Graph modes: times the window dropped its marginal prior as inconsistent (summary.json "prior_resets").
   virtual std::optional<int> prior_resets() const { return std::nullopt; }
+  // --iono=auto: the run's calibration, for a mode that looks at the whole
+  // log at its end (fgo with --iono_fgo_final_scale); null without auto.
+  virtual void UseIonoCalibration(const DualFrequencyIonosphere* /*iono*/) {}
 };
 
 // The names SolveConfig::modes accepts, in the order of the documentation.

@@ -39,6 +39,7 @@ Result<std::unique_ptr<SolveRun>> OpenSolveRun(const SolveConfig& config, RinexN
   auto modes = OpenModeRuns(config, run->nav, start);
   if (!modes.ok()) return modes.status();
   run->modes = std::move(modes.value());
+  for (const auto& mode : run->modes) mode->UseIonoCalibration(run->dual_iono.get());
   return run;
 }
 

@@ -496,6 +496,37 @@ bool DualFrequencyIonosphere::UpdateWithSatelliteBiases(const MeasurementSet& se
   return true;
 }
 
+namespace {
+// How much of the filter's departure of the scale from 1 is used: 0 within
+// kScaleSignificance - 1 standard deviations (the filter's plus
+// scale_model_sigma), 1 beyond kScaleSignificance + 1, linear between.
+double ScaleWeight(const DualFrequencyIonosphere::Calibration& c, const DualFrequencyIonosphereOptions& o) {
+  if (!c.active || !(c.cov(0, 0) >= 0.0)) return 0.0;
+  const double var = c.cov(0, 0) + o.scale_model_sigma * o.scale_model_sigma;
+  if (!(var > 0.0)) return c.scale == 1.0 ? 0.0 : 1.0;
+  const double z = std::abs(c.scale - 1.0) / std::sqrt(var);
+  return std::clamp(0.5 * (z - (kScaleSignificance - 1.0)), 0.0, 1.0);
+}
+}  // namespace
+
+double DualFrequencyIonosphere::UsedScale(int clock_group) const {
+  if (clock_group < 0 || clock_group >= kNumClockGroups) return 1.0;
+  const Calibration& c = calibration_[clock_group];
+  return 1.0 + ScaleWeight(c, options_) * (c.scale - 1.0);
+}
+
+bool DualFrequencyIonosphere::ApplyFinalScale(MeasurementSet* set) const {
+  bool changed = false;
+  for (Measurement& m : set->meas) {
+    if (!std::isfinite(m.iono_var_m2)) continue;
+    const double scale = UsedScale(ClockGroup(m.sat.system()));
+    changed = changed || scale != m.iono_scale;
+    m.iono_scale = scale;
+  }
+  if (changed) set->atmosphere_at_ecef_m.setConstant(std::numeric_limits<double>::quiet_NaN());
+  return changed;
+}
+
 void DualFrequencyIonosphere::Calibrate(MeasurementSet* set, const NavData& nav, const MeasurementOptions& options,
                                         const Eigen::Vector3d& approx_ecef) {
   if (!approx_ecef.allFinite()) return;
@@ -568,9 +599,7 @@ void DualFrequencyIonosphere::Calibrate(MeasurementSet* set, const NavData& nav,
     // is the receiver's bias between the two codes, not in the tracked
     // code's delay, so it only reports (the group's clock takes any common
     // part).
-    const double model_var = options_.scale_model_sigma * options_.scale_model_sigma;
-    const double z = std::abs(c.scale - 1.0) / std::sqrt(c.cov(0, 0) + model_var);
-    const double weight = std::clamp(0.5 * (z - (kScaleSignificance - 1.0)), 0.0, 1.0);
+    const double weight = ScaleWeight(c, options_);
     const double scale = 1.0 + weight * (c.scale - 1.0);
     const double bias = c.bias_m + c.cov(1, 0) / c.cov(0, 0) * (scale - c.scale);
     Eigen::Matrix2d used_cov;

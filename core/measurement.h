@@ -183,6 +183,10 @@ struct DualFrequencyIonosphereOptions {
   // curve) and from the slow errors of two codes: the scale is used only
   // when it departs from 1 by kScaleSignificance sqrt(var + this^2).
   double scale_model_sigma = 0.2;
+  // fgo: the batch applies the scale used at the end of the log to every
+  // epoch before it solves (DualFrequencyIonosphere::ApplyFinalScale); the
+  // real-time modes cannot.
+  bool fgo_final_scale = true;
   std::string Validate() const;
 };
 
@@ -286,6 +290,15 @@ class DualFrequencyIonosphere {
     Eigen::MatrixXd p;
   };
   const Calibration& calibration(int clock_group) const { return calibration_[clock_group]; }
+  // The scale the calibration of a clock group gives its satellites now
+  // (1 when inactive; the gradual use of the filter's scale, above).
+  double UsedScale(int clock_group) const;
+  // A batch solver's second look (fgo, --iono_fgo_final_scale): every
+  // measurement of *set that the calibration reached (iono_var_m2 finite)
+  // gets the scale used at the end of the log, the estimate from all of it,
+  // and the set's atmosphere is recomputed at its next UpdateGeometry.
+  // Returns whether a scale changed.
+  bool ApplyFinalScale(MeasurementSet* set) const;
 
  private:
   struct Sample {

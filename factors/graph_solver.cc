@@ -970,9 +970,18 @@ std::vector<GraphEpochSolution> BatchSolver::AddEpoch(const MeasurementSet& set,
   return out;
 }
 
-std::vector<GraphEpochSolution> BatchSolver::Finish() {
+std::vector<GraphEpochSolution> BatchSolver::Finish(const std::function<bool(MeasurementSet*)>& revise) {
   window_.ArchiveWindow();
   TakeArchive();
+  if (revise) {
+    // Revised sets: their factor terms again, at the present estimates.
+    for (size_t i = 0; i < nodes_.size(); ++i) {
+      Node* node = nodes_[i].get();
+      if (!revise(&node->set)) continue;
+      const Node* prev = !node->linked ? nullptr : i > 0 ? nodes_[i - 1].get() : &before_;
+      core_.Prepare(node, prev);
+    }
+  }
   std::vector<GraphEpochSolution> out;
   if (!nodes_.empty()) SolveSegment(nodes_.size(), true);
   Release(nodes_.size(), false, &out);

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -229,8 +230,11 @@ class BatchSolver {
   // segments, a solved segment's output epochs and the epochs before them
   // that did not enter the graph (no initial fix).
   std::vector<GraphEpochSolution> AddEpoch(const MeasurementSet& set, const EpochSolution& snapshot);
-  // Solves what is held (the whole log, or the last segment) and returns it.
-  std::vector<GraphEpochSolution> Finish();
+  // Solves what is held (the whole log, or the last segment) and returns it;
+  // `revise`, when given, first may change each held epoch's measurement set
+  // (e.g. a calibration known only at the end) and says whether it did; the
+  // changed epochs are linearised again before the solve.
+  std::vector<GraphEpochSolution> Finish(const std::function<bool(MeasurementSet*)>& revise = nullptr);
   // The whole log at once: AddEpoch for each, then Finish. One solution per
   // input epoch, in order. sets and snapshots have the same size.
   // tdcp_stats (optional) receives the carrier-phase statistics.

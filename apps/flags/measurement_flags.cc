@@ -66,6 +66,10 @@ const FlagGroup<MeasurementOptions>& MeasurementFlags() {
                 "--iono=auto: spread of the broadcast model's scale that is its own error of shape, not a scale; "
                 "the calibrated scale is used from 2 to 4 sqrt(var + this^2) away from 1, gradually",
                 &M::dual_iono, &DualFrequencyIonosphereOptions::scale_model_sigma),
+          Field("iono_fgo_final_scale",
+                "--iono=auto, fgo: every epoch of the batch gets the calibration's scale of the log's end "
+                "(the estimate from all of it) before the batch is solved",
+                &M::dual_iono, &DualFrequencyIonosphereOptions::fgo_final_scale),
           Field("iono_calibrate",
                 "--iono=auto: scale the broadcast model to the dual-frequency delays (false: each satellite's own "
                 "smoothed delay, Klobuchar for the rest)",

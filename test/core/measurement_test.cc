@@ -429,6 +429,19 @@ TEST(DualFrequencyIonosphere, CalibratesTheBroadcastModelScaleAndReceiverBias) {
       const Measurement& c07 = set.meas[8];
       EXPECT_EQ(c07.sat.system(), GnssSystem::kBeidou);
       EXPECT_DOUBLE_EQ(c07.iono_m, c07.iono_klobuchar_m);
+      // The batch's second look: an early epoch (scale 1 then) gets the
+      // scale used at the end; BeiDou, never calibrated, keeps its own.
+      MeasurementSet early = set;
+      for (Measurement& m : early.meas) m.iono_scale = 1.0;
+      EXPECT_EQ(iono.ApplyFinalScale(&early), truth_scale > 1.0);
+      EXPECT_DOUBLE_EQ(early.meas[0].iono_scale, iono.UsedScale(0));
+      EXPECT_DOUBLE_EQ(early.meas[8].iono_scale, 1.0);
+      EXPECT_DOUBLE_EQ(iono.UsedScale(3), 1.0);
+      if (truth_scale > 1.0) {
+        EXPECT_TRUE(std::isnan(early.atmosphere_at_ecef_m.x()));  // recomputed at the next UpdateGeometry
+        UpdateGeometry(HongKongEcef(), nav, automatic, &early);
+        EXPECT_NEAR(early.meas[0].iono_m, gps.scale * early.meas[0].iono_klobuchar_m, 1e-9);
+      }
     }
   }
 }

@@ -426,6 +426,59 @@ TEST(BatchSolver, OneSegmentLongerThanTheLogIsTheBatch) {
   }
 }
 
+// Finish's `revise` changes the held epochs before the batch is solved: a
+// log whose pseudoranges all read 2 m / sin(elevation) long (a model error
+// known only at the end, as --iono_fgo_final_scale's scale) solved with a
+// revise that takes it off is the clean log's batch, within the
+// relinearisation's convergence from the biased real-time pass; without the
+// revise it is metres off. (With the default Cauchy loss the revised batch
+// ends 0.9 m from the clean one: the loss takes the revised pseudoranges for
+// outliers of the biased start.)
+TEST(BatchSolver, FinishRevisesTheHeldEpochsBeforeTheSolve) {
+  const Log clean = MakeLog(60, 5);
+  Log biased = clean;
+  const auto excess = [](const Measurement& m) { return 2.0 / std::sin(std::max(0.1, m.azel.elevation_rad)); };
+  for (MeasurementSet& set : biased.sets) {
+    for (Measurement& m : set.meas) m.pseudorange_m += excess(m);
+  }
+  const NavData nav;
+  // Least squares: from the biased real-time pass (5 m off) the Cauchy loss
+  // would still count the revised pseudoranges as outliers at first.
+  GraphOptions o;
+  o.robust_loss = RobustLoss::kNone;
+  const auto reference = BatchSolver(o, nav, testing::VacuumOptions()).Solve(clean.sets, clean.snapshots);
+  const auto run = [&](bool revise) {
+    BatchSolver batch(o, nav, testing::VacuumOptions());
+    std::vector<GraphEpochSolution> out;
+    for (size_t i = 0; i < biased.sets.size(); ++i) {
+      for (auto& e : batch.AddEpoch(biased.sets[i], clean.snapshots[i])) out.push_back(e);
+    }
+    // The held sets are copies: the revise takes off what was added, with
+    // the elevations of the original set of the same time (the same
+    // satellites in order). Every epoch with a node is held.
+    int revised = 0;
+    const auto undo = [&](MeasurementSet* set) {
+      for (const MeasurementSet& original : clean.sets) {
+        if (original.time - set->time != 0.0) continue;
+        for (size_t i = 0; i < set->meas.size(); ++i) set->meas[i].pseudorange_m -= excess(original.meas[i]);
+        ++revised;
+      }
+      return true;
+    };
+    for (auto& e : revise ? batch.Finish(undo) : batch.Finish()) out.push_back(e);
+    if (revise) {
+      EXPECT_GE(revised, static_cast<int>(clean.sets.size()) - 2);
+    }
+    return out;
+  };
+  double max_m = 0.0, rms_m = 0.0;
+  const auto revised_run = run(true);
+  PositionDifference(revised_run, reference, &max_m, &rms_m);
+  EXPECT_LT(max_m, 0.01);
+  PositionDifference(run(false), reference, &max_m, &rms_m);
+  EXPECT_GT(rms_m, 1.0);
+}
+
 TEST(BatchSolver, SegmentsJoinedAtMarginalPriorsMatchTheBatch) {
   // 400 epochs, segments of 100 output epochs with 30 of overlap: 3 solved
   // as the epochs come, the 4th at Finish. Without a robust loss both
