@@ -30,7 +30,7 @@ BatchSolveMode::BatchSolveMode(const GraphOptions& graph, const SnapshotOptions&
                                const MeasurementOptions& measurement, const Eigen::Vector3d& start_ecef_m)
     : init_(init, nav, measurement, start_ecef_m),
       batch_(graph, nav, measurement),
-      final_scale_(measurement.iono == IonoModel::kAuto && measurement.dual_iono.fgo_final_scale) {}
+      final_scale_(measurement.dual_iono.fgo_final_scale) {}
 
 std::vector<ModeEpoch> BatchSolveMode::AddEpoch(MeasurementSet* set) {
   MeasurementSet graph_set = *set;

@@ -43,7 +43,8 @@ class BatchSolveMode : public SolveMode {
   // Measurement sets held now (BatchSolver::HeldSets).
   int held_sets() const { return batch_.HeldSets(); }
   // With --iono_fgo_final_scale, Finish gives every held epoch the
-  // calibration's scale of the log's end before it solves.
+  // calibration's scale of the log's end before it solves (iono: the run's
+  // calibration, null unless --iono=auto).
   void UseIonoCalibration(const DualFrequencyIonosphere* iono) override { iono_ = iono; }
 
  private:

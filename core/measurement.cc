@@ -1,7 +1,6 @@
 #include "core/measurement.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -420,16 +419,17 @@ void DualFrequencyIonosphere::Apply(MeasurementSet* set, const NavData& nav, con
 bool DualFrequencyIonosphere::UpdateWithSatelliteBiases(const MeasurementSet& set, const std::vector<double>& k,
                                                         const std::vector<bool>& usable, int group,
                                                         Calibration* c) const {
-  // The state: scale, bias, then one bias per satellite. Started from the
-  // 2-state prior; the scale and bias random walks are in c->cov already.
+  // The state: scale, bias, then one bias per satellite. Its first two
+  // come from c->scale, c->bias_m and c->cov, which hold the scale and bias
+  // random walks already (started from the 2-state prior).
   if (c->x.size() < 2) {
-    c->x = Eigen::Vector2d(c->scale, c->bias_m);
-    c->p = c->cov;
+    c->x = Eigen::VectorXd::Zero(2);
+    c->p = Eigen::MatrixXd::Zero(2, 2);
     c->sats.clear();
     c->generations.clear();
-  } else {
-    c->p.topLeftCorner<2, 2>() = c->cov;
   }
+  c->x.head<2>() << c->scale, c->bias_m;
+  c->p.topLeftCorner<2, 2>() = c->cov;
   // Satellites whose fit restarted (a gap, a change of code) or that are no
   // longer tracked lose their state (marginalised: their rows dropped).
   std::vector<int> keep = {0, 1};
