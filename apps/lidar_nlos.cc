@@ -247,7 +247,9 @@ LidarNlosMarker::LidarNlosMarker(const LidarNlosOptions& options, const percepti
         perception::LosOptions los = options.los;
         perception::ParseNlosMethod(options.method, &los.method);
         return los;
-      }()), tracker_(options.tracker) {}
+      }()),
+      cn0_profile_(options.los.possible.band_deg),
+      tracker_(options.tracker) {}
 
 Result<std::unique_ptr<LidarNlosMarker>> LidarNlosMarker::Open(const LogPaths& log, const LidarNlosOptions& options) {
   using R = Result<std::unique_ptr<LidarNlosMarker>>;
@@ -573,6 +575,24 @@ std::vector<perception::Box3> LidarNlosMarker::BackwardBoxes(GpsTime t, std::vec
   return out;
 }
 
+Result<std::vector<perception::Box3>> LidarNlosMarker::ScanBoxesAt(size_t scan, GpsTime t,
+                                                                   const perception::RigAttitude& fallback,
+                                                                   bool possible) {
+  auto det = Detect(scan, true);
+  if (!det.ok()) return det.status();
+  auto att_scan = AttitudeAt(scans_[scan].time);
+  const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att_scan.ok() ? att_scan.value() : fallback);
+  std::vector<perception::Box3> boxes;
+  for (const perception::Detection& d : det.value()->detections) {
+    if (possible ? !d.possible : !d.bus) continue;
+    // Seen at the scan's time (plus its points' mean time): the rig moved by v * (t_epoch - t_seen) since.
+    perception::Box3 b = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
+    b.center_m += WorldAntennaAt(scans_[scan].time + d.time_s) - WorldAntennaAt(t);
+    boxes.push_back(b);
+  }
+  return boxes;
+}
+
 Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosMark>* marks_out) {
   last_ = LidarEpochReport();
   last_.time = set->time;
@@ -617,16 +637,20 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
       last_.buses_enu.push_back(b);
     }
   } else {
-    auto det = Detect(static_cast<size_t>(scan), true);
-    if (!det.ok()) return det.status();
-    auto att_scan = AttitudeAt(scans_[scan].time);
-    const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(att_scan.ok() ? att_scan.value() : att.value());
-    for (const perception::Detection& d : det.value()->detections) {
-      if (!d.bus) continue;
-      // Seen at the scan's time (plus its points' mean time): the rig moved by v * (t_epoch - t_seen) since.
-      perception::Box3 b = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
-      b.center_m += WorldAntennaAt(scans_[scan].time + d.time_s) - WorldAntennaAt(set->time);
-      last_.buses_enu.push_back(b);
+    auto buses = ScanBoxesAt(static_cast<size_t>(scan), set->time, att.value(), false);
+    if (!buses.ok()) return buses.status();
+    last_.buses_enu = std::move(buses.value());
+  }
+  // Possible buses of the epoch's own scan (not tracked), unless a bus is there already.
+  if (detector_.options().bus.possible_min_length_m > 0.0) {
+    auto possible = ScanBoxesAt(static_cast<size_t>(scan), set->time, att.value(), true);
+    if (!possible.ok()) return possible.status();
+    for (const perception::Box3& b : possible.value()) {
+      bool held = false;
+      for (const perception::Box3& bus : last_.buses_enu) {
+        held = held || (bus.center_m.head<2>() - b.center_m.head<2>()).norm() <= bus.half_extent_m.x();
+      }
+      if (!held) last_.possible_enu.push_back(b);
     }
   }
   for (const perception::Box3& b : last_.buses_enu) {
@@ -644,7 +668,11 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
     last_.sats.push_back(s);
     index.push_back(i);
   }
+  for (const perception::SatDirection& s : last_.sats) cn0_profile_.Add(s.azel.elevation_rad, s.cn0_dbhz);
   last_.los = classifier_.Classify(last_.buses_enu, last_.sats);
+  for (size_t k = 0; k < last_.sats.size(); ++k) {
+    classifier_.ClassifyPossible(last_.possible_enu, last_.sats[k], cn0_profile_, &last_.los[k]);
+  }
   for (size_t k = 0; k < index.size(); ++k) {
     Measurement& m = set->meas[index[k]];
     m.los = last_.los[k];

@@ -103,6 +103,7 @@ struct LidarEpochReport {
   perception::RigAttitude attitude;
   std::string heading_source;                  // "pose.csv", "course", "held course", "static"
   std::vector<perception::Box3> buses_enu;     // extended buses at the epoch's time, antenna ENU
+  std::vector<perception::Box3> possible_enu;  // possible buses of the epoch's scan (bus_classifier.h), antenna ENU
   std::vector<int> track_ids;                  // per bus when tracking (>= 1000000: a track of the backward pass)
   std::vector<perception::SkyplotEdge> edges;  // their top edges in the skyplot
   std::vector<perception::SatDirection> sats;
@@ -189,11 +190,17 @@ class LidarNlosMarker {
   Result<bool> TrackScans(GpsTime t);
   // The buses of a backward pass over the observed scans after t, at t (world frame).
   std::vector<perception::Box3> BackwardBoxes(GpsTime t, std::vector<int>* ids);
+  // The extended boxes of scan's buses (possible: of its possible buses) in
+  // the antenna's ENU frame at t, each moved by the rig's motion since its
+  // points were seen; fallback: the attitude when the scan's time has none.
+  Result<std::vector<perception::Box3>> ScanBoxesAt(size_t scan, GpsTime t, const perception::RigAttitude& fallback,
+                                                    bool possible);
   const perception::Points* ScanPoints(size_t scan_index);  // deskewed when it was, cached around the epoch
 
   LidarNlosOptions options_;
   perception::BusDetector detector_;
   perception::LosClassifier classifier_;
+  perception::Cn0Profile cn0_profile_;  // every C/N0 marked so far, by elevation (possible buses)
   perception::BusTracker tracker_;
   std::vector<LidarScanEntry> scans_;
   std::string index_path_;

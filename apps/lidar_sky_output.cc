@@ -16,9 +16,10 @@ void WriteBox(std::FILE* f, const std::string& scan, const char* cls, const perc
 }  // namespace
 
 void WriteBoxRows(std::FILE* f, const std::string& scan, const perception::DetectionResult& r) {
-  for (const perception::Detection& d : r.detections) WriteBox(f, scan, d.bus ? "bus" : "other", d.box, d.points, 0);
+  const auto cls = [](const perception::Detection& d) { return d.bus ? "bus" : d.possible ? "possible" : "other"; };
+  for (const perception::Detection& d : r.detections) WriteBox(f, scan, cls(d), d.box, d.points, 0);
   for (const perception::Detection& d : r.detections) {
-    if (d.bus) WriteBox(f, scan, "bus", d.extended, d.points, 1);
+    if (d.bus || d.possible) WriteBox(f, scan, cls(d), d.extended, d.points, 1);
   }
 }
 

@@ -443,11 +443,13 @@ class SceneRun {
     struct Signal {
       double azimuth_deg = 0.0;
       int bus = -1;  // the blocking bus, -1 when no bus blocks it
+      std::string state;  // los, los_multipath, nlos_building, ...
     };
     std::map<std::pair<int64_t, std::string>, Signal> signal;
     for (const auto& f : signals.value()) {
       Signal sig;
       sig.azimuth_deg = std::atof(f[3].c_str());
+      sig.state = f[5];
       if (f[6] == "bus" && !f[12].empty()) sig.bus = std::atoi(f[12].c_str());
       signal[{TowKey(std::atof(f[1].c_str())), f[2]}] = sig;
     }
@@ -480,6 +482,7 @@ class SceneRun {
           }
         }
       }
+      if (m && !b) ++sum_->false_marks_by_signal[sig != signal.end() ? sig->second.state : "not in signals.csv"];
       std::vector<int> cats = {0};
       if (bus != nullptr) {
         const bool rig_moving = scene.Rig(tow - start_tow_s).speed_mps > kMovingSpeed_mps;
@@ -665,6 +668,11 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
     out += Fmt("(%d blocked satellite-epochs whose bus has no row in objects.csv: in \"all\" only)\n",
                s.blocked_unattributed);
   }
+  if (!s.false_marks_by_signal.empty()) {
+    out += "false marks by the signal's truth (sim/signals.csv state):";
+    for (const auto& [state, n] : s.false_marks_by_signal) out += Fmt(" %s %d", state.c_str(), n);
+    out += "\n";
+  }
   out += Fmt("\nBus detection per scan (buses with >= %d visible points; detected: a bus detection on it)\n",
              o.min_visible_points);
   out += Fmt("%-16s %7s %7s  %-22s\n", "distance", "buses", "found", "rate [95% Wilson]");
@@ -729,6 +737,7 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
                           {"recall", JsonProportion(c.recall())}};
   }
   j["nlos_blocked_unattributed"] = s.blocked_unattributed;
+  j["nlos_false_marks_by_signal"] = s.false_marks_by_signal;
   nlohmann::ordered_json detection = {{"min_visible_points", o.min_visible_points},
                                       {"scans", s.scans},
                                       {"false_buses", s.false_buses},

@@ -105,6 +105,11 @@ struct MonteCarloSummary {
   int scans = 0;
   int false_buses = 0;                   // detected buses that are no true bus
   int blocked_unattributed = 0;          // blocked satellite-epochs whose bus has no row in objects.csv (counted in "all")
+  // The false marks (marked, not blocked by a bus) by what the simulator
+  // says of the signal (sim/signals.csv `state`: los, los_multipath,
+  // nlos_building, nlos_vehicle, ...): a mark on a signal a building blocks
+  // is false for the bus's precision but right for the position fix.
+  std::map<std::string, int> false_marks_by_signal;
   int scans_not_removed = 0;             // scans that could not be deleted after scoring
   // Why the buses within 8 m (with >= min_visible_points) were missed: the
   // detector's reason for the cluster that holds most of the bus (numbers as

@@ -74,6 +74,14 @@ void BM_Full(benchmark::State& state, const BenchScan* s, ClusterMethod method) 
   for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
 }
 
+// The pipeline without the possible-bus path (bus_classifier.h): its cost, in the same run.
+void BM_FullNoPossible(benchmark::State& state, const BenchScan* s) {
+  DetectorOptions o = s->options;
+  o.bus.possible_min_length_m = 0.0;
+  BusDetector detector(o);
+  for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
+}
+
 void BM_Cluster(benchmark::State& state, const BenchScan* s, ClusterMethod method) {
   BusDetector detector{s->options};
   detector.Detect(s->points);
@@ -159,6 +167,7 @@ int main(int argc, char** argv) {
       b->Unit(benchmark::kNanosecond)->Repetitions(21)->Iterations(1)->UseRealTime()->ReportAggregatesOnly(true);
     };
     opts(benchmark::RegisterBenchmark(("full/" + s.name).c_str(), BM_Full, p, ClusterMethod::kGrid));
+    opts(benchmark::RegisterBenchmark(("full_no_possible/" + s.name).c_str(), BM_FullNoPossible, p));
     opts(benchmark::RegisterBenchmark(("full_pcl/" + s.name).c_str(), BM_Full, p, ClusterMethod::kPcl));
     opts(benchmark::RegisterBenchmark(("cluster_grid/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kGrid));
     opts(benchmark::RegisterBenchmark(("cluster_pcl/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kPcl));
@@ -179,6 +188,9 @@ int main(int argc, char** argv) {
     const bool same = SameBuses(s, &buses);
     std::printf("%s_points: %zu\n", s.name.c_str(), s.points.size());
     if (full > 0) std::printf("%s_full_ms: %.3f\n", s.name.c_str(), full);
+    const double no_possible = get("full_no_possible");
+    if (no_possible > 0) std::printf("%s_full_no_possible_ms: %.3f\n", s.name.c_str(), no_possible);
+    if (full > 0 && no_possible > 0) std::printf("%s_full_over_no_possible: %.3f\n", s.name.c_str(), full / no_possible);
     if (full_pcl > 0) std::printf("%s_full_pcl_clustering_ms: %.3f\n", s.name.c_str(), full_pcl);
     if (cg > 0) std::printf("%s_cluster_grid_ms: %.3f\n", s.name.c_str(), cg);
     if (cp > 0) std::printf("%s_cluster_pcl_ms: %.3f\n", s.name.c_str(), cp);
@@ -186,6 +198,7 @@ int main(int argc, char** argv) {
     if (base > 0) std::printf("%s_pcl_baseline_ms: %.3f\n", s.name.c_str(), base);
     if (full > 0 && base > 0) std::printf("%s_baseline_over_full: %.2f\n", s.name.c_str(), base / full);
     std::printf("%s_buses: %d\n", s.name.c_str(), buses);
+    std::printf("%s_possible_buses: %d\n", s.name.c_str(), BusDetector(s.options).Detect(s.points).NumPossible());
     std::printf("%s_same_bus_detections: %d\n", s.name.c_str(), same ? 1 : 0);
   }
   return 0;

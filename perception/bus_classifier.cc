@@ -31,7 +31,9 @@ std::string BusClassOptions::Validate() const {
   if (!(max_bottom_above_ground_m >= 0)) return "bus class: max_bottom_above_ground_m must be >= 0";
   if (min_points < 1) return "bus class: min_points must be >= 1";
   if (!(min_seen_height_m >= 0)) return "bus class: min_seen_height_m must be >= 0";
-  if (!(size_tolerance_m >= 0 && cut_min_length_m >= 0)) return "bus class: size_tolerance_m and cut_min_length_m must be >= 0";
+  if (!(size_tolerance_m >= 0 && cut_min_length_m >= 0 && possible_min_length_m >= 0)) {
+    return "bus class: size_tolerance_m, cut_min_length_m and possible_min_length_m must be >= 0";
+  }
   if (!(tall_min_height_m >= 0 && tall_min_width_m >= 0 && tall_min_length_m >= 0 && tall_min_band_fill >= 0)) {
     return "bus class: the tall_* values must be >= 0";
   }
@@ -127,6 +129,9 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
     d.why_not = "one end cut but " + Out("top above ground", seen_top, "<", o.tall_min_height_m) + " and not cut";
   } else if (side_ok && view.CutEnds() == 1) {
     d.why_not = Out("length", b.length_m, "<", o.cut_min_length_m) + " with one end cut";
+    d.possible = o.possible_min_length_m > 0.0 && b.length_m >= o.possible_min_length_m &&
+                 (view.top == Cut::kTopBeam || tall) && view.under == ClusterView::Under::kOpen;
+    if (d.possible) d.why_not += " (possible: a truck could look the same)";
   } else {
     d.why_not = Out("length", b.length_m, "<", o.min_length_m);
   }

@@ -25,6 +25,14 @@
 //             (or a single end face), and its lower band (0.3-1.5 m above the
 //             ground) spans at least tall_min_band_fill of that width: a
 //             vehicle body, not a tree trunk or a sign pole under a wide top.
+// Possible (not a bus, issue 8): a face compatible with a bus whose one end
+// is cut and whose top is cut by the top beam (or tall), but shorter than
+// cut_min_length_m, at least possible_min_length_m long, with the road seen
+// under it (a vehicle on wheels, not a wall behind parked cars): a bus whose rear
+// the sensor's own vehicle or a car in front hides looks the same as a box
+// truck or a van with an end hidden. Its extended box is kept apart: a
+// satellite behind it only is marked NLOS when its signal says so too
+// (perception/skyplot.h, LosClassifier::ClassifyPossible).
 // A building wall is longer than a bus when its ends are seen, and taller
 // than one where its top is cut above 5 m; a wall seen between two occluders
 // (both ends cut) is not taken for a bus.
@@ -50,6 +58,7 @@ struct BusClassOptions {
   double min_seen_height_m = 0.5; // a thinner band (one beam of something far) cannot give a reliable size, metres
   double size_tolerance_m = 0.3;  // a measured extent is its value within this, metres
   double cut_min_length_m = 8.5;  // "cut side": the seen length when one end is cut, metres (0: off)
+  double possible_min_length_m = 3.5;  // "possible": the seen length when one end is cut, metres (0: off)
   // "End-on": tall_min_height_m = 0 turns it off.
   double tall_min_height_m = 3.8;   // metres above the ground
   double tall_min_width_m = 2.2;    // metres
@@ -81,6 +90,7 @@ const char* BusEvidenceName(BusEvidence evidence);
 struct BusDecision {
   BusEvidence evidence = BusEvidence::kNone;
   bool end_face = false;  // the length axis of the box is across the bus (only an end face is seen)
+  bool possible = false;  // not a bus, but compatible with one as far as the sensor can see (see above)
   std::string why_not;    // "" for a bus, else why not (e.g. "length 4.30 m < 10.50")
   bool bus() const { return evidence != BusEvidence::kNone; }
 };

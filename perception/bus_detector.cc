@@ -77,6 +77,12 @@ int DetectionResult::NumBuses() const {
   return n;
 }
 
+int DetectionResult::NumPossible() const {
+  int n = 0;
+  for (const Detection& d : detections) n += d.possible ? 1 : 0;
+  return n;
+}
+
 BusDetector::BusDetector(const DetectorOptions& options)
     : options_(options),
       sensor_(options.lidar_model.empty() || FindSensorModel(options.lidar_model) == nullptr
@@ -177,8 +183,9 @@ bool BusDetector::TrimToFace(std::vector<int>* cluster, const Detection& d) cons
 bool BusDetector::CouldBeBusAlone(const Detection& d) const {
   const BusClassOptions& o = options_.bus;
   const double tol = o.size_tolerance_m;
-  const double cut_length = o.cut_min_length_m > 0.0 ? o.cut_min_length_m : o.min_length_m;
-  if (d.box.length_m >= std::min(cut_length, o.min_length_m) - tol) return true;
+  double shortest = std::min(o.cut_min_length_m > 0.0 ? o.cut_min_length_m : o.min_length_m, o.min_length_m);
+  if (o.possible_min_length_m > 0.0) shortest = std::min(shortest, o.possible_min_length_m);
+  if (d.box.length_m >= shortest - tol) return true;
   return o.tall_min_height_m > 0.0 && d.box.TopZ() - d.ground_z_m >= o.tall_min_height_m &&
          std::max(d.box.length_m, d.box.width_m) >= o.tall_min_width_m - tol;
 }
@@ -207,9 +214,10 @@ void BusDetector::Classify(Detection* d, const std::vector<int>& cluster) const 
   const double band_u = uhi >= ulo ? uhi - ulo : -1.0, band_v = vhi >= vlo ? vhi - vlo : -1.0;
   const BusDecision decision = ClassifyBus(d->box, d->points, d->ground_z_m, d->view, options_.bus, band_u, band_v);  // eq. (2)-(3)
   d->bus = decision.bus();
+  d->possible = decision.possible;
   d->evidence = decision.evidence;
   d->why_not_bus = decision.why_not;
-  if (!d->bus) return;
+  if (!d->bus && !d->possible) return;
   CutExtents cut;
   cut.end_min = d->view.end_min != Cut::kNone;
   cut.end_max = d->view.end_max != Cut::kNone;
@@ -388,7 +396,7 @@ DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const
   if (!time_s.empty()) {
     for (size_t i = 0; i < r.detections.size(); ++i) {
       Detection& d = r.detections[i];
-      if (!d.bus) continue;
+      if (!d.bus && !d.possible) continue;
       double sum = 0.0;
       size_t n = 0;
       const auto add = [&](const std::vector<int>& cluster) {

@@ -68,11 +68,12 @@ struct Detection {
   double ground_z_m = 0.0;  // ground under the box: lowest point around its footprint (GroundModel::LowestIn)
   ClusterView view;         // what is measured and what is cut (analysed for bus-like clusters only)
   bool bus = false;
+  bool possible = false;    // not a bus, but one could look like this (bus_classifier.h); extended too
   BusEvidence evidence = BusEvidence::kNone;
   std::string why_not_bus;  // "" for a bus
-  OrientedBox extended;     // the bus at its real size (only when bus)
+  OrientedBox extended;     // the bus at its real size (only when bus or possible)
   std::vector<int> parts;   // a joined face: the detections (clusters) it is made of; empty for a cluster
-  double time_s = 0.0;      // a bus of a raw scan: the mean time of its points, seconds from the scan time
+  double time_s = 0.0;      // a (possible) bus of a raw scan: the mean time of its points, seconds from the scan time
 };
 
 struct DetectionResult {
@@ -85,6 +86,7 @@ struct DetectionResult {
   float ground_z0_m = 0.0f;
   int analysed = 0;          // clusters whose visibility was analysed (bus-like)
   int NumBuses() const;
+  int NumPossible() const;
 };
 
 // Reusable: keeps its buffers between scans. Not thread-safe.

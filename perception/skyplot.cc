@@ -1,5 +1,6 @@
 #include "perception/skyplot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -110,6 +111,11 @@ std::string LosOptions::Validate() const {
   if (!std::isfinite(paper.snr_threshold_dbhz)) return "los: snr_threshold_dbhz must be finite";
   if (!(margin_deg >= 0.0 && margin_deg < 30.0)) return "los: margin_deg must be in [0, 30)";
   if (!(edge_step_deg > 0.0 && edge_step_deg <= 10.0)) return "los: edge_step_deg must be in (0, 10]";
+  if (!(possible.drop_db >= 0.0 && possible.quantile >= 0.0 && possible.quantile <= 1.0 && possible.min_samples >= 1 &&
+        possible.band_deg > 0.0 && possible.band_deg <= 90.0 && possible.spread_deg >= 0.0)) {
+    return "los: possible bus: need drop_db >= 0, quantile in [0, 1], min_samples >= 1, band_deg in (0, 90], "
+           "spread_deg >= 0";
+  }
   return "";
 }
 
@@ -165,6 +171,73 @@ LineOfSight LosClassifier::Paper(const std::vector<Box3>& buses, const std::vect
   return near;
 }
 
+Cn0Profile::Cn0Profile(double band_deg)
+    : band_rad_(std::max(band_deg, 0.1) * kDegToRad),
+      hist_(static_cast<size_t>(std::ceil(0.5 * kPi / band_rad_)) + 1, std::vector<int>(kBins, 0)),
+      count_(hist_.size(), 0) {}
+
+int Cn0Profile::Band(double el) const {
+  const int b = static_cast<int>(std::floor(std::clamp(el, 0.0, 0.5 * kPi) / band_rad_));
+  return std::min(b, static_cast<int>(hist_.size()) - 1);
+}
+
+void Cn0Profile::Add(double el, double cn0) {
+  if (!HasValue(cn0) || !std::isfinite(el)) return;
+  const int bin = std::clamp(static_cast<int>(cn0 * 4.0), 0, kBins - 1);
+  const int b = Band(el);
+  ++hist_[b][bin];
+  ++count_[b];
+}
+
+int Cn0Profile::Samples(double el) const { return std::isfinite(el) ? count_[Band(el)] : 0; }
+
+bool Cn0Profile::Expected(double el, double quantile, int min_samples, double* cn0, double spread_rad) const {
+  if (!std::isfinite(el)) return false;
+  const int b = Band(el), bands = static_cast<int>(hist_.size());
+  const int widest = static_cast<int>(std::floor(std::max(spread_rad, 0.0) / band_rad_ + 1e-9));
+  int lo = b, hi = b, n = count_[b];
+  for (int w = 1; w <= widest && n < std::max(min_samples, 1); ++w) {
+    if (b - w >= 0) n += count_[lo = b - w];
+    if (b + w < bands) n += count_[hi = b + w];
+  }
+  if (n < std::max(min_samples, 1)) return false;
+  const double want = std::clamp(quantile, 0.0, 1.0) * n;
+  int seen = 0;
+  for (int k = 0; k < kBins; ++k) {
+    for (int band = lo; band <= hi; ++band) seen += hist_[band][k];
+    if (seen >= want) {
+      *cn0 = (k + 0.5) * 0.25;
+      return true;
+    }
+  }
+  *cn0 = (kBins - 0.5) * 0.25;
+  return true;
+}
+
+void LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& s, const Cn0Profile& profile,
+                                     LineOfSight* los) const {
+  if (possible.empty() || los->state != LosState::kLos) return;
+  const Eigen::Vector3d d = Direction(s.azel.azimuth_rad, s.azel.elevation_rad);
+  for (size_t i = 0; i < possible.size(); ++i) {
+    double t = 0.0;
+    if (!possible[i].Intersect(Eigen::Vector3d::Zero(), d, &t)) continue;
+    const PossibleBusOptions& p = options_.possible;
+    double expected = 0.0;
+    const std::string bus = "possible bus " + std::to_string(i);
+    if (!HasValue(s.cn0_dbhz)) {
+      los->reason = bus + " blocks the ray but no C/N0: kept";
+    } else if (!profile.Expected(s.azel.elevation_rad, p.quantile, p.min_samples, &expected, p.spread_deg * kDegToRad)) {
+      los->reason = bus + " blocks the ray but the C/N0 of this elevation is not learned yet: kept";
+    } else if (s.cn0_dbhz <= expected - p.drop_db) {
+      *los = {LosState::kNlos, bus + Fmt(" ray enters the box at %.1f m and C/N0 %.1f <= %.1f dB-Hz", t, s.cn0_dbhz,
+                                         expected - p.drop_db)};
+      return;
+    } else {
+      los->reason = bus + Fmt(" blocks the ray but C/N0 %.1f > %.1f dB-Hz: kept", s.cn0_dbhz, expected - p.drop_db);
+    }
+  }
+}
+
 LineOfSight LosClassifier::Geometric(const std::vector<Box3>& buses, const SatDirection& s) const {
   const double az = s.azel.azimuth_rad, el = s.azel.elevation_rad;
   const Eigen::Vector3d o = Eigen::Vector3d::Zero();
@@ -189,6 +262,11 @@ LineOfSight LosClassifier::Geometric(const std::vector<Box3>& buses, const SatDi
                                              Fmt(" edge within %.2f deg of the ray", options_.margin_deg)};
       }
     }
+  }
+  if (hit >= 0 && options_.geometric_snr && HasValue(s.cn0_dbhz) && s.cn0_dbhz >= options_.paper.snr_threshold_dbhz) {
+    return {LosState::kLos, "bus " + std::to_string(hit) +
+                                Fmt(" ray enters the box at %.1f m but C/N0 %.1f >= %.1f dB-Hz: kept", t, s.cn0_dbhz,
+                                    options_.paper.snr_threshold_dbhz)};
   }
   if (hit >= 0) return {LosState::kNlos, "bus " + std::to_string(hit) + Fmt(" ray enters the box at %.1f m", t)};
   return {LosState::kLos, "clear of the buses"};

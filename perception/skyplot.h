@@ -19,6 +19,9 @@
 //              enters an extended bus box -> NLOS, else LOS; but when one of the
 //              rays margin_deg away (8 directions) disagrees with the central
 //              ray, the satellite is within the margin of an edge -> near boundary.
+//              With geometric_snr (Algorithm 2's last rule, Table I's
+//              SNR_threshold): a satellite whose ray enters a box but whose
+//              C/N0 >= SNR_threshold is kept as LOS (a strong signal is direct).
 #pragma once
 
 #include <string>
@@ -55,10 +58,28 @@ struct PaperNlosOptions {          // Table I
   double theta_threshold_deg = 5.0;   // theta_thres, degrees of azimuth from an edge beam
 };
 
+// Satellites behind a possible bus only (bus_classifier.h: a face a truck
+// could show as well) are NLOS when the box blocks the ray (the geometric
+// test, either method) and the signal is weak for its elevation: its C/N0
+// at least drop_db below the direct signal's expected there, the given
+// quantile of every C/N0 the receiver has reported so far in that
+// elevation band (Cn0Profile), the band widened by its neighbours up to
+// spread_deg either side until it holds min_samples. With fewer, nothing is
+// marked.
+struct PossibleBusOptions {
+  double drop_db = 6.0;       // dB below the expected direct C/N0
+  double quantile = 0.9;      // of the C/N0 seen in the elevation band
+  int min_samples = 30;       // in the (widened) band before it is trusted
+  double band_deg = 5.0;      // elevation band width, degrees
+  double spread_deg = 15.0;   // the band is widened at most this far either side, degrees
+};
+
 struct LosOptions {
   NlosMethod method = NlosMethod::kGeometric;
   PaperNlosOptions paper;
+  PossibleBusOptions possible;
   double margin_deg = 0.5;      // geometric: angular margin of the near-boundary state, degrees
+  bool geometric_snr = true;    // geometric: C/N0 >= paper.snr_threshold_dbhz behind a box is kept as LOS
   double edge_step_deg = 0.5;   // skyplot top-edge sampling step, degrees
   std::string Validate() const;
 };
@@ -69,12 +90,42 @@ struct SatDirection {
   double cn0_dbhz = kMissing;
 };
 
+// The C/N0 of a direct signal at each elevation, learned from the log:
+// every C/N0 the receiver reports goes into a histogram of its elevation
+// band (0.25 dB-Hz bins, 0-64 dB-Hz); the expected direct C/N0 is an upper
+// quantile of the band (most signals are direct, the reflected ones are
+// weaker). Causal: only what was added so far counts.
+class Cn0Profile {
+ public:
+  explicit Cn0Profile(double band_deg = 5.0);
+  void Add(double elevation_rad, double cn0_dbhz);  // ignores missing and non-finite values
+  // The quantile of the band of elevation_rad and of its neighbours up to
+  // spread_rad either side, as many as it takes to hold min_samples (the
+  // nearest first); false when even the widest holds fewer.
+  bool Expected(double elevation_rad, double quantile, int min_samples, double* cn0_dbhz,
+                double spread_rad = 0.0) const;
+  int Samples(double elevation_rad) const;
+
+ private:
+  int Band(double elevation_rad) const;
+  static constexpr int kBins = 256;  // 0.25 dB-Hz
+  double band_rad_;
+  std::vector<std::vector<int>> hist_;  // [band][bin]
+  std::vector<int> count_;
+};
+
 class LosClassifier {
  public:
   explicit LosClassifier(const LosOptions& options) : options_(options) {}
   // One LineOfSight per satellite, in the order given. buses: extended boxes
   // in the antenna's ENU frame.
   std::vector<LineOfSight> Classify(const std::vector<Box3>& buses, const std::vector<SatDirection>& sats) const;
+  // A satellite that Classify found LOS ("clear of the buses"), against the
+  // possible buses (extended boxes, antenna ENU): NLOS when one blocks its
+  // ray and its C/N0 is at least options().possible.drop_db below
+  // profile's expected; else *los is left as it is, with the reason noted.
+  void ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& sat, const Cn0Profile& profile,
+                        LineOfSight* los) const;
   const LosOptions& options() const { return options_; }
 
  private:

@@ -135,6 +135,10 @@ const FlagGroup<BusClassOptions>& BusClassFlags() {
                 "cut side: a face with one end cut by an occluder, the crop or the range is a bus from this seen "
                 "length, metres (0: off)",
                 &B::cut_min_length_m),
+          Field("bus_possible_min_length_m",
+                "possible bus: a shorter face with one end cut and its top cut is kept apart from this seen length "
+                "(a truck could look the same); its satellites are NLOS only with a weak C/N0, metres (0: off)",
+                &B::possible_min_length_m),
           Field("bus_tall_min_height_m",
                 "end-on or occluded bus: a shorter box is a bus when its measured height reaches this, metres "
                 "(0: off)",
@@ -271,8 +275,25 @@ const FlagGroup<LosOptions>& LosFlags() {
                 &P::theta_threshold_deg),
           Field("nlos_margin_deg", "geometric NLOS method: angular margin of the near-boundary state, degrees",
                 &L::margin_deg),
+          Field("nlos_geometric_snr",
+                "geometric NLOS method: a satellite whose ray enters a bus box but whose C/N0 is at least "
+                "--snr_threshold_dbhz is kept as LOS (Algorithm 2's SNR rule)",
+                &L::geometric_snr),
+          Field("nlos_possible_drop_db",
+                "possible bus: a satellite behind it only is NLOS when its C/N0 is this far below the expected "
+                "direct C/N0 of its elevation, dB",
+                &L::possible, &perception::PossibleBusOptions::drop_db),
+          Field("nlos_possible_quantile",
+                "possible bus: the expected direct C/N0 is this quantile of the C/N0 seen so far in the elevation band",
+                &L::possible, &perception::PossibleBusOptions::quantile),
+          Field("nlos_possible_min_samples", "possible bus: C/N0 values an elevation band needs before it is used",
+                &L::possible, &perception::PossibleBusOptions::min_samples),
+          Field("nlos_possible_spread_deg",
+                "possible bus: an elevation band short of samples is widened by its neighbours up to this far, "
+                "degrees",
+                &L::possible, &perception::PossibleBusOptions::spread_deg),
       },
-      {{"margin_deg", "nlos_margin_deg"}});
+      {{"margin_deg", "nlos_margin_deg"}, {"geometric_snr", "nlos_geometric_snr"}});
   return group;
 }
 

@@ -104,6 +104,43 @@ TEST(BusClassifier, CutSideNeedsMoreThanATruckAndOneCutEnd) {
   EXPECT_EQ(ClassifyBus(Box(9.0, 0.1, 4.0), 3000, 0.0, v, o, -1, -1).evidence, BusEvidence::kCutSide);
 }
 
+TEST(BusClassifier, AShortCutFaceWithItsTopCutIsAPossibleBusOnly) {
+  BusClassOptions o;
+  ClusterView v = Seen();
+  v.top = Cut::kTopBeam;
+  v.end_min = Cut::kCrop;  // the rear in the shadow of the sensor's own car
+  v.under = ClusterView::Under::kOpen;  // the road seen under it
+  const OrientedBox six = Box(6.0, 0.1, 2.0);
+  EXPECT_EQ(o.possible_min_length_m, 3.5);
+  BusDecision d = ClassifyBus(six, 3000, 0.0, v, o, -1, -1);
+  EXPECT_FALSE(d.bus()) << "a box truck with its end hidden looks the same";
+  EXPECT_TRUE(d.possible) << d.why_not;
+  EXPECT_NE(d.why_not.find("possible"), std::string::npos) << d.why_not;
+  // Shorter than the bound, both ends measured, both ends cut, or the top
+  // measured (a truck's 3.3 m): not possible.
+  EXPECT_FALSE(ClassifyBus(Box(3.0, 0.1, 2.0), 3000, 0.0, v, o, -1, -1).possible);
+  ClusterView both = v;
+  both.end_max = Cut::kOccluder;
+  EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, both, o, -1, -1).possible);
+  ClusterView ends_seen = v;
+  ends_seen.end_min = Cut::kNone;
+  EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, ends_seen, o, -1, -1).possible);
+  ClusterView under_unknown = v;  // a wall behind parked cars shows no road under it
+  under_unknown.under = ClusterView::Under::kUnknown;
+  EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, under_unknown, o, -1, -1).possible);
+  ClusterView top_seen = v;
+  top_seen.top = Cut::kNone;
+  EXPECT_FALSE(ClassifyBus(Box(6.0, 0.1, 3.0), 3000, 0.0, top_seen, o, -1, -1).possible);
+  // Long enough for the cut-side rule: a bus, not merely possible.
+  d = ClassifyBus(Box(9.0, 0.1, 2.0), 3000, 0.0, v, o, -1, -1);
+  EXPECT_EQ(d.evidence, BusEvidence::kCutSide);
+  EXPECT_FALSE(d.possible);
+  o.possible_min_length_m = 0.0;  // off
+  EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, v, o, -1, -1).possible);
+  o.possible_min_length_m = -1.0;
+  EXPECT_NE(o.Validate(), "");
+}
+
 TEST(BusClassifier, ClosedUnderAndThinBandsAreNotBuses) {
   const BusClassOptions o;
   ClusterView v = Seen();

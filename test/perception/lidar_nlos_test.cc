@@ -451,6 +451,8 @@ TEST(LidarNlos, DriveWithoutPoseCsvTakesTheCourse) {
 // passes, and the face it shows is a bus's only once 8.5 m of it is seen:
 // the satellites it blocks before that are marked only by tracking the bus
 // back from the later scans. Every epoch is still solved once, in order.
+// (The face it shows before is a possible bus, step 5: with that path on,
+// the real-time run marks some of them by their weak signal, no false one.)
 TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
   auto family = sim::ReadScenarioFile(std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/random_street.flags");
   ASSERT_TRUE(family.ok()) << family.message();
@@ -463,8 +465,9 @@ TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
   auto paths = LocateLog(dir);
   ASSERT_TRUE(paths.ok()) << paths.message();
   std::vector<RunSummary> runs;
-  for (const double lag_s : {0.0, 4.0}) {
+  for (const auto& [lag_s, possible_m] : std::vector<std::pair<double, double>>{{0.0, 0.0}, {4.0, 0.0}, {0.0, 3.5}}) {
     SolveConfig c;
+    c.lidar.detector.bus.possible_min_length_m = possible_m;
     c.obs_path = paths->obs;
     c.nav_paths = paths->nav;
     c.log_dir = dir;
@@ -488,6 +491,9 @@ TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
   EXPECT_EQ(causal.nlos.true_positive, 0);  // the bus is never a bus while it blocks
   EXPECT_GE(lagged.nlos.true_positive, 3) << lagged.nlos.marked << " marked of " << lagged.nlos.blocked;
   EXPECT_EQ(lagged.nlos.marked, lagged.nlos.true_positive);  // no false mark
+  const RunSummary& possible = runs[2];
+  EXPECT_GE(possible.nlos.true_positive, 1) << possible.nlos.marked << " marked of " << possible.nlos.blocked;
+  EXPECT_EQ(possible.nlos.marked, possible.nlos.true_positive);
 }
 
 TEST(LidarNlos, MissingScanFileIsAnErrorAtMark) {

@@ -86,11 +86,14 @@ TEST(Skyplot, GeometricMethodGivesTheExpectedSet) {
   LosOptions o;
   o.method = NlosMethod::kGeometric;
   const auto los = LosClassifier(o).Classify({BusBeside()}, Sky());
+  // PRN 6 (48 dB-Hz) is kept as LOS by the SNR rule (geometric_snr, the default).
   const std::vector<LosState> expected = {LosState::kNlos, LosState::kLos, LosState::kLos, LosState::kNlos,
-                                          LosState::kLos, LosState::kNlos, LosState::kNlos,
+                                          LosState::kLos, LosState::kNlos, LosState::kLos,
                                           LosState::kNearBoundary};
   EXPECT_EQ(States(los), expected);
   for (size_t i = 0; i < los.size(); ++i) std::printf("geometric G%02d %s: %s\n", Sky()[i].sat.prn(), LosStateName(los[i].state), los[i].reason.c_str());
+  o.geometric_snr = false;
+  EXPECT_EQ(LosClassifier(o).Classify({BusBeside()}, {Sky()[6]})[0].state, LosState::kNlos);
   // Without a margin the hair-below satellite is plainly NLOS.
   o.margin_deg = 0.0;
   EXPECT_EQ(LosClassifier(o).Classify({BusBeside()}, {Sky()[7]})[0].state, LosState::kNlos);
@@ -99,6 +102,90 @@ TEST(Skyplot, GeometricMethodGivesTheExpectedSet) {
   EXPECT_EQ(LosClassifier(o).Classify({BusBeside()}, {above})[0].state, LosState::kLos);
   o.margin_deg = 0.5;
   EXPECT_EQ(LosClassifier(o).Classify({BusBeside()}, {above})[0].state, LosState::kNearBoundary);
+}
+
+TEST(Skyplot, GeometricSnrRuleKeepsAStrongSignalBehindABox) {
+  LosOptions o;
+  o.method = NlosMethod::kGeometric;
+  const SatDirection strong = Sat(6, 8, 54, 48.0), weak = Sat(26, 8, 54, 40.0);
+  o.geometric_snr = false;
+  EXPECT_EQ(LosClassifier(o).Classify({BusBeside()}, {strong})[0].state, LosState::kNlos);
+  o.geometric_snr = true;  // the default: Algorithm 2's SNR_threshold, 45 dB-Hz
+  const auto los = LosClassifier(o).Classify({BusBeside()}, {strong, weak});
+  EXPECT_EQ(los[0].state, LosState::kLos);
+  EXPECT_NE(los[0].reason.find("48.0 >= 45.0"), std::string::npos) << los[0].reason;
+  EXPECT_EQ(los[1].state, LosState::kNlos);
+  SatDirection no_cn0 = strong;
+  no_cn0.cn0_dbhz = kMissing;
+  EXPECT_EQ(LosClassifier(o).Classify({BusBeside()}, {no_cn0})[0].state, LosState::kNlos);
+}
+
+TEST(Cn0Profile, UpperQuantileOfEachElevationBand) {
+  Cn0Profile p(5.0);
+  double e = 0.0;
+  EXPECT_FALSE(p.Expected(32.0 * kDeg, 0.9, 1, &e));
+  // Band 30-35 deg: 100 values 30.0, 30.25, ..., 54.75 dB-Hz; band 60-65: 10 values of 50.
+  for (int i = 0; i < 100; ++i) p.Add(32.0 * kDeg, 30.0 + 0.25 * i);
+  for (int i = 0; i < 10; ++i) p.Add(61.0 * kDeg, 50.0);
+  p.Add(32.0 * kDeg, kMissing);  // ignored
+  p.Add(std::nan(""), 40.0);     // ignored
+  EXPECT_EQ(p.Samples(31.0 * kDeg), 100);
+  ASSERT_TRUE(p.Expected(34.9 * kDeg, 0.9, 50, &e));
+  EXPECT_NEAR(e, 30.0 + 0.25 * 89, 0.25);  // the 90th value
+  ASSERT_TRUE(p.Expected(30.1 * kDeg, 0.5, 50, &e));
+  EXPECT_NEAR(e, 30.0 + 0.25 * 49, 0.25);
+  EXPECT_FALSE(p.Expected(62.0 * kDeg, 0.9, 50, &e)) << "10 samples are not enough";
+  ASSERT_TRUE(p.Expected(62.0 * kDeg, 0.9, 10, &e));
+  EXPECT_NEAR(e, 50.0, 0.25);
+  EXPECT_FALSE(p.Expected(40.0 * kDeg, 0.9, 1, &e)) << "an empty band";
+  // Widened: 60-65 deg holds 10 values of 50; with 65-70 deg's 30 of 40 (and 55-60 deg's none) it has 40.
+  for (int i = 0; i < 30; ++i) p.Add(67.0 * kDeg, 40.0);
+  EXPECT_FALSE(p.Expected(62.0 * kDeg, 0.9, 20, &e, 0.0));
+  ASSERT_TRUE(p.Expected(62.0 * kDeg, 0.5, 20, &e, 5.0 * kDeg));
+  EXPECT_NEAR(e, 40.0, 0.25);
+  ASSERT_TRUE(p.Expected(62.0 * kDeg, 0.9, 20, &e, 5.0 * kDeg));
+  EXPECT_NEAR(e, 50.0, 0.25);
+  EXPECT_FALSE(p.Expected(62.0 * kDeg, 0.9, 41, &e, 5.0 * kDeg)) << "40 values in the widest band";
+  ASSERT_TRUE(p.Expected(62.0 * kDeg, 0.9, 10, &e, 5.0 * kDeg));
+  EXPECT_NEAR(e, 50.0, 0.25) << "10 in its own band: not widened";
+}
+
+TEST(Skyplot, PossibleBusMarksOnlyAWeakSignal) {
+  LosOptions o;
+  o.possible.drop_db = 6.0;
+  o.possible.min_samples = 20;
+  const LosClassifier c(o);
+  Cn0Profile profile(o.possible.band_deg);
+  const Box3 possible = BusBeside();
+  const SatDirection behind = Sat(26, 8, 54);  // 54 deg: behind the box
+  LineOfSight los{LosState::kLos, "clear of the buses"};
+  c.ClassifyPossible({possible}, Sat(26, 8, 54, 30.0), profile, &los);
+  EXPECT_EQ(los.state, LosState::kLos) << "nothing learned of this elevation yet";
+  EXPECT_NE(los.reason.find("not learned"), std::string::npos) << los.reason;
+  for (int i = 0; i < 40; ++i) profile.Add(behind.azel.elevation_rad, 44.0 + 0.05 * i);  // direct: 44-46 dB-Hz
+  double expected = 0.0;
+  ASSERT_TRUE(profile.Expected(behind.azel.elevation_rad, o.possible.quantile, o.possible.min_samples, &expected));
+  EXPECT_NEAR(expected, 45.8, 0.3);
+  // 6 dB below the expected direct signal: reflected.
+  los = {LosState::kLos, "clear of the buses"};
+  c.ClassifyPossible({possible}, Sat(26, 8, 54, expected - 6.5), profile, &los);
+  EXPECT_EQ(los.state, LosState::kNlos) << los.reason;
+  EXPECT_NE(los.reason.find("possible bus 0"), std::string::npos) << los.reason;
+  // A strong signal behind it: kept, the reason says why.
+  los = {LosState::kLos, "clear of the buses"};
+  c.ClassifyPossible({possible}, Sat(26, 8, 54, expected - 3.0), profile, &los);
+  EXPECT_EQ(los.state, LosState::kLos);
+  EXPECT_NE(los.reason.find("kept"), std::string::npos) << los.reason;
+  // A weak signal the box does not block, and states other than LOS, are not touched.
+  los = {LosState::kLos, "clear of the buses"};
+  c.ClassifyPossible({possible}, Sat(2, 180, 54, 20.0), profile, &los);
+  EXPECT_EQ(los.state, LosState::kLos);
+  EXPECT_EQ(los.reason, "clear of the buses");
+  los = {LosState::kNearBoundary, "bus 0 edge"};
+  c.ClassifyPossible({possible}, Sat(26, 8, 54, 20.0), profile, &los);
+  EXPECT_EQ(los.state, LosState::kNearBoundary);
+  o.possible.quantile = 1.5;
+  EXPECT_NE(o.Validate(), "");
 }
 
 TEST(Skyplot, NoBusMeansLos) {

@@ -139,6 +139,13 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   int false_by_evidence = 0;
   for (const auto& [evidence, n] : s->false_bus_evidence) false_by_evidence += n;
   EXPECT_EQ(false_by_evidence, s->false_buses);
+  // The false marks, by what the simulator says of each signal, add up to the false marks.
+  int false_marks = 0;
+  for (const auto& [state, n] : s->false_marks_by_signal) {
+    EXPECT_NE(state, "") << n;
+    false_marks += n;
+  }
+  EXPECT_EQ(false_marks, all.false_positive);
   int miss_rows = 0, false_rows = 0;
   for (const char* seed : {"0004", "0005", "0006"}) {
     const auto miss = ReadCsv(o.out_dir + "/scenes/seed_" + seed + "/misses.csv");
