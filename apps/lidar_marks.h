@@ -51,6 +51,7 @@ class LidarMarks {
   bool Due(GpsTime epoch, GpsTime newest) const { return marker_->Due(epoch, newest); }  // LidarNlosMarker::Due
   int applied() const { return applied_; }             // satellite-epochs marked NLOS
   int epochs_served() const { return epochs_served_; }  // epochs a scan served
+  int possible_applied() const { return marker_->possible_marks(); }  // of applied(): by a possible bus
   int scans_detected() const { return marker_->scans_detected(); }
 
  private:

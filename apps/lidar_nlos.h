@@ -163,6 +163,8 @@ class LidarNlosMarker {
   size_t points_dropped(size_t scan_index) const;
   const std::string& index_path() const { return index_path_; }
   int epochs_without_heading() const { return epochs_without_heading_; }
+  // Satellite-epochs marked NLOS by a possible bus (and its weak C/N0) so far.
+  int possible_marks() const { return possible_marks_; }
   // Notes about the rig (an unknown --lidar_model, ...), for the programs to print.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
@@ -216,6 +218,7 @@ class LidarNlosMarker {
   LidarEpochReport last_;
   std::vector<std::string> warnings_;
   int epochs_without_heading_ = 0;
+  int possible_marks_ = 0;
   // Motion: ENU at the first known position; one sample per observed epoch.
   std::optional<Eigen::Vector3d> origin_ecef_m_;
   Eigen::Matrix3d R_enu_ecef_ = Eigen::Matrix3d::Identity();

@@ -65,6 +65,7 @@ Status SolveRun::Finish(RunSummary* summary, InputFaults* faults) {
     faults->epochs_without_truth = summary->modes.front().epochs - summary->modes.front().truth_epochs;
   }
   summary->nlos_marks_applied = listed.applied() + (lidar ? lidar->applied() : 0);
+  summary->nlos_marks_possible_bus = lidar ? lidar->possible_applied() : 0;
   summary->nlos_marks_unmatched = listed.unmatched();
   summary->has_nlos_score = blocked != nullptr;
   // The files read as the run went (docs/architecture.md): one that could not be read to its end fails the run.

@@ -494,6 +494,10 @@ TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
   const RunSummary& possible = runs[2];
   EXPECT_GE(possible.nlos.true_positive, 1) << possible.nlos.marked << " marked of " << possible.nlos.blocked;
   EXPECT_EQ(possible.nlos.marked, possible.nlos.true_positive);
+  // Counted apart in summary.json: here every mark of the real-time run is a possible bus's.
+  EXPECT_EQ(possible.nlos_marks_possible_bus, possible.nlos.marked);
+  EXPECT_EQ(causal.nlos_marks_possible_bus, 0);
+  EXPECT_EQ(lagged.nlos_marks_possible_bus, 0);
 }
 
 TEST(LidarNlos, MissingScanFileIsAnErrorAtMark) {
