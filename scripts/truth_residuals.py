@@ -3,7 +3,7 @@
 
 Usage:
   skygraph_solve ... --truth=FILE --modes=MODE --sat_csv=true --out=DIR
-  scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv]
+  scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv] [--cn0_rule [--cn0_drop_db=6]]
 
 For every used satellite of every epoch with truth, the residual at the
 solution (MODE_sats.csv `residual_m`) is moved to the truth position along the
@@ -24,7 +24,9 @@ with elevation there is a vertical offset between the measurements and the
 truth, not NLOS). With --write, writes a --nlos_file of every satellite-epoch
 whose residual at the truth exceeds --oracle_m in magnitude: an oracle that
 no detector can beat, for bounding what NLOS exclusion can give
-(docs/factor_graph.md, "What bounds the HK drive").
+(docs/factor_graph.md, "What bounds the HK drive"). With --cn0_rule, scores
+the weak-signal rule of the LiDAR's possible buses (docs/perception.md, step
+9) against those residuals: how many direct and reflected signals it calls weak.
 """
 import argparse
 import collections
@@ -41,6 +43,9 @@ def main():
     ap.add_argument("mode")
     ap.add_argument("--oracle_m", type=float, default=5.0)
     ap.add_argument("--write", default="")
+    ap.add_argument("--cn0_rule", action="store_true",
+                    help="also score the possible-bus C/N0 rule (docs/perception.md step 9) against the residuals")
+    ap.add_argument("--cn0_drop_db", type=float, default=6.0)
     a = ap.parse_args()
     sol_path = os.path.join(a.dir, a.mode + ".csv")
     sats_path = os.path.join(a.dir, a.mode + "_sats.csv")
@@ -96,6 +101,8 @@ def main():
                   f"{(sum(clean) / len(clean) if clean else float('nan')):10.2f}")
 
     table("elevation", 2, [(0, 20), (20, 30), (30, 40), (40, 50), (50, 60), (60, 70), (70, 91)])
+    if a.cn0_rule:
+        cn0_rule(sats_path, rows, a.cn0_drop_db)
     table("C/N0", 3, [(0, 25), (25, 30), (30, 35), (35, 40), (40, 45), (45, 99)])
     if a.write:
         marked = 0
@@ -106,6 +113,67 @@ def main():
                     f.write(f"{week[t]},{t},{sat}\n")
                     marked += 1
         print(f"{marked} satellite-epochs beyond {a.oracle_m:g} m written to {a.write}")
+
+
+def cn0_rule(sats_path, rows, drop_db, quantile=0.9, band_deg=5.0, spread_deg=15.0, min_samples=30):
+    """The rule of perception::Cn0Profile and LosClassifier::ClassifyPossible,
+    applied to every used satellite-epoch: weak when its C/N0 is at least
+    drop_db below the quantile of every C/N0 seen so far (this epoch
+    included) in its elevation band, widened by neighbouring bands up to
+    spread_deg until it holds min_samples. Scored against the residual at
+    the truth: a signal within 3 m is direct, one more than 15 m long is
+    reflected (NLOS or strong multipath)."""
+    bands = int(math.ceil(90.0 / band_deg)) + 1
+    residual = {(float(t), sat): res for t, sat, _, _, res in rows}
+    weak = {}
+    # Causal: the epochs in time order, each epoch's values added before it is decided.
+    hist = [collections.Counter() for _ in range(bands)]
+    count = [0] * bands
+    with open(sats_path) as f:
+        sats = collections.defaultdict(list)
+        for r in csv.DictReader(f):
+            if r["cn0_dbhz"] not in ("", "nan"):
+                sats[float(r["gps_tow_s"])].append((r["sat"], float(r["elevation_deg"]), float(r["cn0_dbhz"])))
+    for t in sorted(sats):
+        for _, el, cn0 in sats[t]:
+            b = min(int(max(el, 0.0) // band_deg), bands - 1)
+            hist[b][int(cn0 * 4)] += 1
+            count[b] += 1
+        for sat, el, cn0 in sats[t]:
+            if (t, sat) not in residual:
+                continue
+            b = min(int(max(el, 0.0) // band_deg), bands - 1)
+            lo = hi = b
+            n = count[b]
+            w = 1
+            while n < min_samples and w <= int(spread_deg / band_deg + 1e-9):
+                if b - w >= 0:
+                    lo = b - w
+                    n += count[lo]
+                if b + w < bands:
+                    hi = b + w
+                    n += count[hi]
+                w += 1
+            if n < min_samples:
+                continue
+            merged = collections.Counter()
+            for k in range(lo, hi + 1):
+                merged.update(hist[k])
+            seen, expected = 0, None
+            for k in sorted(merged):
+                seen += merged[k]
+                if seen >= quantile * n:
+                    expected = (k + 0.5) * 0.25
+                    break
+            weak[(t, sat)] = cn0 <= expected - drop_db
+    print(f"C/N0 rule (weak: C/N0 <= the {quantile:g} quantile of its band - {drop_db:g} dB), "
+          f"{len(weak)} satellite-epochs decided")
+    print(f"{'residual at the truth':>24} {'n':>6} {'weak':>6} {'fraction':>8}")
+    for name, test in (("|r| < 3 m (direct)", lambda r: abs(r) < 3.0), ("3-15 m", lambda r: 3.0 <= abs(r) <= 15.0),
+                       ("r > 15 m (reflected)", lambda r: r > 15.0)):
+        keys = [k for k in weak if test(residual[k])]
+        n_weak = sum(weak[k] for k in keys)
+        print(f"{name:>24} {len(keys):6d} {n_weak:6d} {n_weak / max(len(keys), 1):8.3f}")
 
 
 if __name__ == "__main__":

@@ -107,6 +107,24 @@ TEST(TruthResiduals, OracleMarksAreTheSimulatedDelays) {
   EXPECT_GE(delayed_marked, 0.95 * delayed);
   EXPECT_LE(clean_marked, 0.05 * clean);
 
+  // --cn0_rule: in the simulator a reflection loses 8 dB and a direct signal
+  // spreads by 1.65 dB, so the possible-bus rule calls most reflected
+  // signals weak (193 of 254 here) and almost no direct one (0 of 945).
+  ASSERT_EQ(Shell("python3 " + kScript + " " + out + " ls --cn0_rule", dir + "/rule.txt"), 0)
+      << skygraph::ReadWholeFile(dir + "/rule.txt");
+  const std::string rule = skygraph::ReadWholeFile(dir + "/rule.txt");
+  const auto fraction = [&](const std::string& row) {
+    const size_t at = rule.find(row);
+    if (at == std::string::npos) return -1.0;
+    const size_t end = rule.find('\n', at);
+    const std::string line = rule.substr(at, end - at);
+    return std::stod(line.substr(line.find_last_of(' ') + 1));
+  };
+  const double direct = fraction("|r| < 3 m (direct)"), reflected = fraction("r > 15 m (reflected)");
+  EXPECT_GE(direct, 0.0) << rule;
+  EXPECT_LE(direct, 0.05) << rule;
+  EXPECT_GE(reflected, 0.6) << rule;
+
   // A run without --sat_csv: the script names the missing file and fails.
   fs::remove(out + "/ls_sats.csv");
   EXPECT_NE(Shell("python3 " + kScript + " " + out + " ls", dir + "/missing.txt"), 0);
