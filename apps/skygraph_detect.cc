@@ -152,7 +152,7 @@ std::vector<std::string> ScanFiles(const std::string& dir) {
 
 int RunScans(const std::vector<std::string>& files, const DetectConfig& c, std::FILE* boxes) {
   perception::BusDetector detector(c.lidar.detector);
-  int buses = 0;
+  int buses = 0, possible = 0;
   ProgressBar bar("detect", "scans", c.progress);
   for (const std::string& path : files) {
     auto scan = perception::ReadScan(path);
@@ -166,14 +166,15 @@ int RunScans(const std::vector<std::string>& files, const DetectConfig& c, std::
     const DetectionResult r = detector.Detect(scan.value().points);
     WriteBoxRows(boxes, Basename(path), r);
     buses += r.NumBuses();
+    possible += r.NumPossible();
     bar.Clear();
     std::cout << Basename(path) << ": " << r.input_points << " points, " << r.detections.size() << " clusters, "
-              << r.NumBuses() << " bus(es)\n";
+              << r.NumBuses() << " bus(es), " << r.NumPossible() << " possible\n";
     std::cout.flush();
     bar.Update(static_cast<int64_t>(&path - files.data()) + 1, static_cast<int64_t>(files.size()));
   }
   bar.Finish();
-  std::cout << files.size() << " scan(s), " << buses << " bus detection(s)\n";
+  std::cout << files.size() << " scan(s), " << buses << " bus detection(s), " << possible << " possible bus(es)\n";
   return flags::kExitOk;
 }
 
@@ -284,7 +285,7 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
     return flags::kExitBadData;
   }
   // Every scan's boxes, after the epochs: a scan an epoch used is deskewed with its motion (cached).
-  int buses = 0;
+  int buses = 0, possible = 0;
   ProgressBar scan_bar("detect", "scans", c.progress);
   for (size_t i = 0; i < marker.scans().size(); ++i) {
     auto det = marker.Detections(i);
@@ -294,11 +295,13 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
     }
     WriteBoxRows(boxes, Basename(marker.scans()[i].path), *det.value());
     buses += det.value()->NumBuses();
+    possible += det.value()->NumPossible();
     scan_bar.Update(static_cast<int64_t>(i + 1), static_cast<int64_t>(marker.scans().size()));
   }
   scan_bar.Finish();
   for (const std::string& m : obs.stats().messages) std::cerr << "warning: " << m << "\n";
-  std::cout << marker.scans().size() << " scan(s), " << buses << " bus detection(s); " << epochs << " epoch(s), "
+  std::cout << marker.scans().size() << " scan(s), " << buses << " bus detection(s), " << possible
+            << " possible bus(es); " << epochs << " epoch(s), "
             << matched << " with a scan, " << no_position << " without a position; " << nlos_marks
             << " NLOS mark(s); " << skyplots << " skyplot(s)\n";
   return flags::kExitOk;

@@ -109,6 +109,7 @@ TEST(BusDetector, Argoverse2BusIsTheOneDetection) {
     Print(s.name, r);
     EXPECT_NEAR(r.ground_z0_m, -0.35, 0.2);
     ASSERT_EQ(r.NumBuses(), 1) << ClusterMethodName(method);
+    EXPECT_EQ(r.NumPossible(), 0) << ClusterMethodName(method);  // with its own sensor model (VLP-32C)
     const Label* bus = nullptr;
     const std::vector<Label> labels = ReadLabels(SharedData(s.labels));
     for (const Label& l : labels) {
@@ -155,6 +156,7 @@ TEST(BusDetector, NuscenesTruckAndCarsAreNotBuses) {
   Print(s.name, r);
   EXPECT_NEAR(r.ground_z0_m, -1.9, 0.2);
   EXPECT_EQ(r.NumBuses(), 0);
+  EXPECT_EQ(r.NumPossible(), 0);  // the 10.2 m truck shows both ends
   int truck_parts = 0;
   for (const Label& l : ReadLabels(SharedData(s.labels))) {
     if (l.cls != "truck" || l.points < 100) continue;
@@ -180,6 +182,7 @@ TEST(BusDetector, KittiHasNoBus) {
   Print(s.name, r);
   EXPECT_NEAR(r.ground_z0_m, -1.73, 0.2);
   EXPECT_EQ(r.NumBuses(), 0);
+  EXPECT_EQ(r.NumPossible(), 0);
   // Its cars are clusters.
   int found = 0;
   for (const Label& l : ReadLabels(SharedData(s.labels))) {
