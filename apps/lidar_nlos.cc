@@ -671,9 +671,7 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
   for (const perception::SatDirection& s : last_.sats) cn0_profile_.Add(s.azel.elevation_rad, s.cn0_dbhz);
   last_.los = classifier_.Classify(last_.buses_enu, last_.sats);
   for (size_t k = 0; k < last_.sats.size(); ++k) {
-    const bool was_nlos = last_.los[k].state == LosState::kNlos;
-    classifier_.ClassifyPossible(last_.possible_enu, last_.sats[k], cn0_profile_, &last_.los[k]);
-    possible_marks_ += !was_nlos && last_.los[k].state == LosState::kNlos;
+    possible_marks_ += classifier_.ClassifyPossible(last_.possible_enu, last_.sats[k], cn0_profile_, &last_.los[k]);
   }
   for (size_t k = 0; k < index.size(); ++k) {
     Measurement& m = set->meas[index[k]];

@@ -135,12 +135,13 @@ class MedianCollector : public benchmark::ConsoleReporter {
 };
 
 // Same buses (count, centre within 1 cm, same size) from both clusterers.
-bool SameBuses(const BenchScan& s, int* buses) {
+bool SameBuses(const BenchScan& s, int* buses, int* possible) {
   DetectorOptions og = s.options, op = s.options;
   op.cluster_method = ClusterMethod::kPcl;
   BusDetector dg(og), dp(op);
   const DetectionResult a = dg.Detect(s.points), b = dp.Detect(s.points);
   *buses = a.NumBuses();
+  *possible = a.NumPossible();
   if (a.NumBuses() != b.NumBuses() || a.detections.size() != b.detections.size()) return false;
   for (size_t i = 0; i < a.detections.size(); ++i) {
     const Detection &x = a.detections[i], &y = b.detections[i];
@@ -184,8 +185,8 @@ int main(int argc, char** argv) {
     };
     const double full = get("full"), full_pcl = get("full_pcl"), cg = get("cluster_grid"), cp = get("cluster_pcl"),
                  base = get("baseline");
-    int buses = 0;
-    const bool same = SameBuses(s, &buses);
+    int buses = 0, possible = 0;
+    const bool same = SameBuses(s, &buses, &possible);
     std::printf("%s_points: %zu\n", s.name.c_str(), s.points.size());
     if (full > 0) std::printf("%s_full_ms: %.3f\n", s.name.c_str(), full);
     const double no_possible = get("full_no_possible");
@@ -198,7 +199,7 @@ int main(int argc, char** argv) {
     if (base > 0) std::printf("%s_pcl_baseline_ms: %.3f\n", s.name.c_str(), base);
     if (full > 0 && base > 0) std::printf("%s_baseline_over_full: %.2f\n", s.name.c_str(), base / full);
     std::printf("%s_buses: %d\n", s.name.c_str(), buses);
-    std::printf("%s_possible_buses: %d\n", s.name.c_str(), BusDetector(s.options).Detect(s.points).NumPossible());
+    std::printf("%s_possible_buses: %d\n", s.name.c_str(), possible);
     std::printf("%s_same_bus_detections: %d\n", s.name.c_str(), same ? 1 : 0);
   }
   return 0;

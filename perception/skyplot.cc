@@ -214,9 +214,9 @@ bool Cn0Profile::Expected(double el, double quantile, int min_samples, double* c
   return true;
 }
 
-void LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& s, const Cn0Profile& profile,
+bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& s, const Cn0Profile& profile,
                                      LineOfSight* los) const {
-  if (possible.empty() || los->state != LosState::kLos) return;
+  if (possible.empty() || los->state != LosState::kLos) return false;
   const Eigen::Vector3d d = Direction(s.azel.azimuth_rad, s.azel.elevation_rad);
   for (size_t i = 0; i < possible.size(); ++i) {
     double t = 0.0;
@@ -231,11 +231,12 @@ void LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const Sa
     } else if (s.cn0_dbhz <= expected - p.drop_db) {
       *los = {LosState::kNlos, bus + Fmt(" ray enters the box at %.1f m and C/N0 %.1f <= %.1f dB-Hz", t, s.cn0_dbhz,
                                          expected - p.drop_db)};
-      return;
+      return true;
     } else {
       los->reason = bus + Fmt(" blocks the ray but C/N0 %.1f > %.1f dB-Hz: kept", s.cn0_dbhz, expected - p.drop_db);
     }
   }
+  return false;
 }
 
 LineOfSight LosClassifier::Geometric(const std::vector<Box3>& buses, const SatDirection& s) const {

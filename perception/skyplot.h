@@ -124,7 +124,8 @@ class LosClassifier {
   // possible buses (extended boxes, antenna ENU): NLOS when one blocks its
   // ray and its C/N0 is at least options().possible.drop_db below
   // profile's expected; else *los is left as it is, with the reason noted.
-  void ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& sat, const Cn0Profile& profile,
+  // Returns whether it marked the satellite NLOS.
+  bool ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& sat, const Cn0Profile& profile,
                         LineOfSight* los) const;
   const LosOptions& options() const { return options_; }
 

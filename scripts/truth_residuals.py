@@ -67,9 +67,12 @@ def main():
         print(f"{a.mode} {name} error: mean {statistics.mean(x):.2f} m, std {statistics.pstdev(x):.2f} m "
               f"over {len(x)} epochs")
     by_epoch = collections.defaultdict(list)
+    seen = collections.defaultdict(list)  # every satellite with a C/N0, per epoch: (sat, elevation, cn0)
     with open(sats_path) as f:
         for r in csv.DictReader(f):
             t = r["gps_tow_s"]
+            if r["cn0_dbhz"] not in ("", "nan"):
+                seen[float(t)].append((r["sat"], float(r["elevation_deg"]), float(r["cn0_dbhz"])))
             if r["used"] != "1" or t not in err:
                 continue
             e, n, v = err[t]
@@ -102,7 +105,7 @@ def main():
 
     table("elevation", 2, [(0, 20), (20, 30), (30, 40), (40, 50), (50, 60), (60, 70), (70, 91)])
     if a.cn0_rule:
-        cn0_rule(sats_path, rows, a.cn0_drop_db)
+        cn0_rule(seen, rows, a.cn0_drop_db)
     table("C/N0", 3, [(0, 25), (25, 30), (30, 35), (35, 40), (40, 45), (45, 99)])
     if a.write:
         marked = 0
@@ -115,25 +118,21 @@ def main():
         print(f"{marked} satellite-epochs beyond {a.oracle_m:g} m written to {a.write}")
 
 
-def cn0_rule(sats_path, rows, drop_db, quantile=0.9, band_deg=5.0, spread_deg=15.0, min_samples=30):
+def cn0_rule(sats, rows, drop_db, quantile=0.9, band_deg=5.0, spread_deg=15.0, min_samples=30):
     """The rule of perception::Cn0Profile and LosClassifier::ClassifyPossible,
     applied to every used satellite-epoch: weak when its C/N0 is at least
     drop_db below the quantile of every C/N0 seen so far (this epoch
     included) in its elevation band, widened by neighbouring bands up to
     spread_deg until it holds min_samples. Scored against the residual at
     the truth: a signal within 3 m is direct, one more than 15 m long is
-    reflected (NLOS or strong multipath)."""
+    reflected (NLOS or strong multipath). sats: per epoch (tow), every
+    satellite's (sat, elevation, C/N0)."""
     bands = int(math.ceil(90.0 / band_deg)) + 1
     residual = {(float(t), sat): res for t, sat, _, _, res in rows}
     weak = {}
     # Causal: the epochs in time order, each epoch's values added before it is decided.
     hist = [collections.Counter() for _ in range(bands)]
     count = [0] * bands
-    with open(sats_path) as f:
-        sats = collections.defaultdict(list)
-        for r in csv.DictReader(f):
-            if r["cn0_dbhz"] not in ("", "nan"):
-                sats[float(r["gps_tow_s"])].append((r["sat"], float(r["elevation_deg"]), float(r["cn0_dbhz"])))
     for t in sorted(sats):
         for _, el, cn0 in sats[t]:
             b = min(int(max(el, 0.0) // band_deg), bands - 1)
