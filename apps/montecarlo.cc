@@ -188,10 +188,12 @@ const char* const kCategories[] = {"all",          "bus < 3 m",     "bus 3-8 m",
                                    "bus static",   "bus moving",    "rig static",     "rig moving",
                                    "occluded",     "not occluded",  "end-on",         "side-on",
                                    "LiDAR tripod", "LiDAR car roof", "LiDAR bumper",  "bus visible",
-                                   "bus hidden",   "no bus in range"};
+                                   "bus hidden",   "no bus in range", "C/N0 fade < 2.5 dB", "C/N0 fade >= 2.5 dB"};
 constexpr int kMountCategory = 12;   // + Mount
 constexpr int kVisibleCategory = 15;  // visible, then hidden
 constexpr int kNoBusCategory = 17;
+constexpr int kFadeCategory = 18;     // the scene's receiver: C/N0 fading below 2.5 dB-Hz, then from it
+constexpr double kFadeSplit_dbhz = 2.5;
 
 // Where the scene's LiDAR is (a car's LiDAR below the roof is on its front
 // bumper, and the car's body hides what is behind it).
@@ -293,6 +295,7 @@ class SceneRun {
     r.rig = RigName(s);
     r.lidar_height_m = s.lidar_height_m;
     mount_ = MountOf(s);
+    fade_category_ = s.cn0_fade_sigma_dbhz < kFadeSplit_dbhz ? kFadeCategory : kFadeCategory + 1;
     r.rig_speed_mps = s.rig_speed_mps;
     for (const sim::VehicleSpec& v : s.vehicles) r.buses += v.type == sim::VehicleType::kBus;
     const std::string dir = o_.out_dir + Fmt("/scenes/seed_%04llu", static_cast<unsigned long long>(seed));
@@ -492,6 +495,7 @@ class SceneRun {
       } else {
         ++sum_->blocked_unattributed;  // a blocked satellite whose bus is not in objects.csv
       }
+      cats.push_back(fade_category_);  // a scene-wide category: every satellite-epoch of the scene
       for (int cat : cats) {
         NlosCategory& c = sum_->categories[cat];
         c.true_positive += b && m;
@@ -588,6 +592,7 @@ class SceneRun {
   MonteCarloSummary* sum_;
   std::map<int64_t, const ScanTruth*> by_time_;
   Mount mount_ = kTripod;  // of the scene being scored
+  int fade_category_ = kFadeCategory;  // ... and its receiver's C/N0 fading
   std::vector<double> mode_sum_, mode_sq_;
 };
 

@@ -111,10 +111,11 @@ std::string LosOptions::Validate() const {
   if (!std::isfinite(paper.snr_threshold_dbhz)) return "los: snr_threshold_dbhz must be finite";
   if (!(margin_deg >= 0.0 && margin_deg < 30.0)) return "los: margin_deg must be in [0, 30)";
   if (!(edge_step_deg > 0.0 && edge_step_deg <= 10.0)) return "los: edge_step_deg must be in (0, 10]";
-  if (!(possible.drop_db >= 0.0 && possible.quantile >= 0.0 && possible.quantile <= 1.0 && possible.min_samples >= 1 &&
-        possible.band_deg > 0.0 && possible.band_deg <= 90.0 && possible.spread_deg >= 0.0)) {
-    return "los: possible bus: need drop_db >= 0, quantile in [0, 1], min_samples >= 1, band_deg in (0, 90], "
-           "spread_deg >= 0";
+  if (!(possible.drop_db >= 0.0 && possible.drop_sigmas >= 0.0 && possible.quantile >= 0.0 &&
+        possible.quantile <= 1.0 && possible.min_samples >= 1 && possible.band_deg > 0.0 &&
+        possible.band_deg <= 90.0 && possible.spread_deg >= 0.0)) {
+    return "los: possible bus: need drop_db >= 0, drop_sigmas >= 0, quantile in [0, 1], min_samples >= 1, "
+           "band_deg in (0, 90], spread_deg >= 0";
   }
   return "";
 }
@@ -191,7 +192,8 @@ void Cn0Profile::Add(double el, double cn0) {
 
 int Cn0Profile::Samples(double el) const { return std::isfinite(el) ? count_[Band(el)] : 0; }
 
-bool Cn0Profile::Expected(double el, double quantile, int min_samples, double* cn0, double spread_rad) const {
+bool Cn0Profile::Expected(double el, double quantile, int min_samples, double* cn0, double spread_rad,
+                          double* spread_db) const {
   if (!std::isfinite(el)) return false;
   const int b = Band(el), bands = static_cast<int>(hist_.size());
   const int widest = static_cast<int>(std::floor(std::max(spread_rad, 0.0) / band_rad_ + 1e-9));
@@ -201,17 +203,22 @@ bool Cn0Profile::Expected(double el, double quantile, int min_samples, double* c
     if (b + w < bands) n += count_[hi = b + w];
   }
   if (n < std::max(min_samples, 1)) return false;
+  *cn0 = Quantile(lo, hi, n, quantile);
+  if (spread_db != nullptr) {
+    constexpr double kZ90MinusZ75 = 1.2816 - 0.6745;  // of a standard normal
+    *spread_db = (Quantile(lo, hi, n, 0.9) - Quantile(lo, hi, n, 0.75)) / kZ90MinusZ75;
+  }
+  return true;
+}
+
+double Cn0Profile::Quantile(int lo, int hi, int n, double quantile) const {
   const double want = std::clamp(quantile, 0.0, 1.0) * n;
   int seen = 0;
   for (int k = 0; k < kBins; ++k) {
     for (int band = lo; band <= hi; ++band) seen += hist_[band][k];
-    if (seen >= want) {
-      *cn0 = (k + 0.5) * 0.25;
-      return true;
-    }
+    if (seen >= want) return (k + 0.5) * 0.25;
   }
-  *cn0 = (kBins - 0.5) * 0.25;
-  return true;
+  return (kBins - 0.5) * 0.25;
 }
 
 bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& s, const Cn0Profile& profile,
@@ -222,18 +229,25 @@ bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const Sa
     double t = 0.0;
     if (!possible[i].Intersect(Eigen::Vector3d::Zero(), d, &t)) continue;
     const PossibleBusOptions& p = options_.possible;
-    double expected = 0.0;
+    double expected = 0.0, spread = 0.0;
     const std::string bus = "possible bus " + std::to_string(i);
     if (!HasValue(s.cn0_dbhz)) {
       los->reason = bus + " blocks the ray but no C/N0: kept";
-    } else if (!profile.Expected(s.azel.elevation_rad, p.quantile, p.min_samples, &expected, p.spread_deg * kDegToRad)) {
+    } else if (!profile.Expected(s.azel.elevation_rad, p.quantile, p.min_samples, &expected, p.spread_deg * kDegToRad,
+                                 p.drop_sigmas > 0.0 ? &spread : nullptr)) {
       los->reason = bus + " blocks the ray but the C/N0 of this elevation is not learned yet: kept";
-    } else if (s.cn0_dbhz <= expected - p.drop_db) {
-      *los = {LosState::kNlos, bus + Fmt(" ray enters the box at %.1f m and C/N0 %.1f <= %.1f dB-Hz", t, s.cn0_dbhz,
-                                         expected - p.drop_db)};
-      return true;
     } else {
-      los->reason = bus + Fmt(" blocks the ray but C/N0 %.1f > %.1f dB-Hz: kept", s.cn0_dbhz, expected - p.drop_db);
+      const double drop = std::max(p.drop_db, p.drop_sigmas * spread);
+      const std::string why = drop > p.drop_db ? Fmt(" (%.1f dB: %.1f sigmas of a %.1f dB spread)", drop,
+                                                     p.drop_sigmas, spread)
+                                               : "";
+      if (s.cn0_dbhz <= expected - drop) {
+        *los = {LosState::kNlos, bus + Fmt(" ray enters the box at %.1f m and C/N0 %.1f <= %.1f dB-Hz", t, s.cn0_dbhz,
+                                           expected - drop) + why};
+        return true;
+      }
+      los->reason =
+          bus + Fmt(" blocks the ray but C/N0 %.1f > %.1f dB-Hz", s.cn0_dbhz, expected - drop) + why + ": kept";
     }
   }
   return false;

@@ -65,9 +65,14 @@ struct PaperNlosOptions {          // Table I
 // quantile of every C/N0 the receiver has reported so far in that
 // elevation band (Cn0Profile), the band widened by its neighbours up to
 // spread_deg either side until it holds min_samples. With fewer, nothing is
-// marked.
+// marked. The drop is at least drop_db and at least drop_sigmas standard
+// deviations of the band's C/N0 spread, estimated from its upper part,
+// (q0.9 - q0.75) / 0.607 (a normal's sigma): a receiver whose direct
+// signals fade by several dB cannot tell a reflection by its C/N0, and the
+// rule then marks nothing it cannot tell.
 struct PossibleBusOptions {
-  double drop_db = 6.0;       // dB below the expected direct C/N0
+  double drop_db = 6.0;       // dB below the expected direct C/N0, at least
+  double drop_sigmas = 0.0;   // ... and at least this many sigmas of the band's spread (0: drop_db only)
   double quantile = 0.9;      // of the C/N0 seen in the elevation band
   int min_samples = 30;       // in the (widened) band before it is trusted
   double band_deg = 5.0;      // elevation band width, degrees
@@ -102,12 +107,16 @@ class Cn0Profile {
   // The quantile of the band of elevation_rad and of its neighbours up to
   // spread_rad either side, as many as it takes to hold min_samples (the
   // nearest first); false when even the widest holds fewer.
+  // spread_db (may be null): the band's spread as a normal's sigma,
+  // (q0.9 - q0.75) / 0.607 of the same widened band.
   bool Expected(double elevation_rad, double quantile, int min_samples, double* cn0_dbhz,
-                double spread_rad = 0.0) const;
+                double spread_rad = 0.0, double* spread_db = nullptr) const;
   int Samples(double elevation_rad) const;
 
  private:
   int Band(double elevation_rad) const;
+  // The quantile of bands lo..hi (holding n values), dB-Hz.
+  double Quantile(int lo, int hi, int n, double quantile) const;
   static constexpr int kBins = 256;  // 0.25 dB-Hz
   double band_rad_;
   std::vector<std::vector<int>> hist_;  // [band][bin]

@@ -3,7 +3,8 @@
 
 Usage:
   skygraph_solve ... --truth=FILE --modes=MODE --sat_csv=true --out=DIR
-  scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv] [--cn0_rule [--cn0_drop_db=6]]
+  scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv] [--cn0_rule [--cn0_drop_db=6] [--cn0_drop_sigmas=K]]
+                             [--cn0_fading]
 
 For every used satellite of every epoch with truth, the residual at the
 solution (MODE_sats.csv `residual_m`) is moved to the truth position along the
@@ -27,6 +28,9 @@ no detector can beat, for bounding what NLOS exclusion can give
 (docs/factor_graph.md, "What bounds the HK drive"). With --cn0_rule, scores
 the weak-signal rule of the LiDAR's possible buses (docs/perception.md, step
 9) against those residuals: how many direct and reflected signals it calls weak.
+With --cn0_fading, prints how the direct signals' C/N0 spreads about its
+elevation trend, per satellite and within a pass, and how long a fade lasts
+(docs/simulator.md, step 4: the simulator's fading was set from this).
 """
 import argparse
 import collections
@@ -45,7 +49,11 @@ def main():
     ap.add_argument("--write", default="")
     ap.add_argument("--cn0_rule", action="store_true",
                     help="also score the possible-bus C/N0 rule (docs/perception.md step 9) against the residuals")
+    ap.add_argument("--cn0_fading", action="store_true",
+                    help="also print the spread and memory of the direct signals' C/N0 (docs/simulator.md, fading)")
     ap.add_argument("--cn0_drop_db", type=float, default=6.0)
+    ap.add_argument("--cn0_drop_sigmas", type=float, default=0.0,
+                    help="the drop is also at least this many sigmas of the band's spread (0: --cn0_drop_db only)")
     a = ap.parse_args()
     sol_path = os.path.join(a.dir, a.mode + ".csv")
     sats_path = os.path.join(a.dir, a.mode + "_sats.csv")
@@ -105,7 +113,9 @@ def main():
 
     table("elevation", 2, [(0, 20), (20, 30), (30, 40), (40, 50), (50, 60), (60, 70), (70, 91)])
     if a.cn0_rule:
-        cn0_rule(seen, rows, a.cn0_drop_db)
+        cn0_rule(seen, rows, a.cn0_drop_db, a.cn0_drop_sigmas)
+    if a.cn0_fading:
+        cn0_fading(rows)
     table("C/N0", 3, [(0, 25), (25, 30), (30, 35), (35, 40), (40, 45), (45, 99)])
     if a.write:
         marked = 0
@@ -118,18 +128,20 @@ def main():
         print(f"{marked} satellite-epochs beyond {a.oracle_m:g} m written to {a.write}")
 
 
-def cn0_rule(sats, rows, drop_db, quantile=0.9, band_deg=5.0, spread_deg=15.0, min_samples=30):
+def cn0_rule(sats, rows, drop_db, drop_sigmas, quantile=0.9, band_deg=5.0, spread_deg=15.0, min_samples=30):
     """The rule of perception::Cn0Profile and LosClassifier::ClassifyPossible,
     applied to every used satellite-epoch: weak when its C/N0 is at least
-    drop_db below the quantile of every C/N0 seen so far (this epoch
-    included) in its elevation band, widened by neighbouring bands up to
-    spread_deg until it holds min_samples. Scored against the residual at
+    max(drop_db, drop_sigmas x spread) below the quantile of every C/N0 seen
+    so far (this epoch included) in its elevation band, widened by
+    neighbouring bands up to spread_deg until it holds min_samples; spread is
+    (q0.9 - q0.75) / 0.607 of the same band. Scored against the residual at
     the truth: a signal within 3 m is direct, one more than 15 m long is
     reflected (NLOS or strong multipath). sats: per epoch (tow), every
     satellite's (sat, elevation, C/N0)."""
     bands = int(math.ceil(90.0 / band_deg)) + 1
     residual = {(float(t), sat): res for t, sat, _, _, res in rows}
     weak = {}
+    drops = []
     # Causal: the epochs in time order, each epoch's values added before it is decided.
     hist = [collections.Counter() for _ in range(bands)]
     count = [0] * bands
@@ -158,21 +170,66 @@ def cn0_rule(sats, rows, drop_db, quantile=0.9, band_deg=5.0, spread_deg=15.0, m
             merged = collections.Counter()
             for k in range(lo, hi + 1):
                 merged.update(hist[k])
-            seen, expected = 0, None
-            for k in sorted(merged):
-                seen += merged[k]
-                if seen >= quantile * n:
-                    expected = (k + 0.5) * 0.25
-                    break
-            weak[(t, sat)] = cn0 <= expected - drop_db
-    print(f"C/N0 rule (weak: C/N0 <= the {quantile:g} quantile of its band - {drop_db:g} dB), "
-          f"{len(weak)} satellite-epochs decided")
+            def q(fraction):
+                seen = 0
+                for k in sorted(merged):
+                    seen += merged[k]
+                    if seen >= fraction * n:
+                        return (k + 0.5) * 0.25
+                return (max(merged) + 0.5) * 0.25
+            spread = (q(0.9) - q(0.75)) / (1.2816 - 0.6745)
+            drop = max(drop_db, drop_sigmas * spread)
+            drops.append(drop)
+            weak[(t, sat)] = cn0 <= q(quantile) - drop
+    drops.sort()
+    print(f"C/N0 rule (weak: C/N0 <= the {quantile:g} quantile of its band - max({drop_db:g} dB, "
+          f"{drop_sigmas:g} x its spread)), {len(weak)} satellite-epochs decided; drop median "
+          f"{drops[len(drops) // 2] if drops else float('nan'):.1f} dB")
     print(f"{'residual at the truth':>24} {'n':>6} {'weak':>6} {'fraction':>8}")
     for name, test in (("|r| < 3 m (direct)", lambda r: abs(r) < 3.0), ("3-15 m", lambda r: 3.0 <= abs(r) <= 15.0),
                        ("r > 15 m (reflected)", lambda r: r > 15.0)):
         keys = [k for k in weak if test(residual[k])]
         n_weak = sum(weak[k] for k in keys)
         print(f"{name:>24} {len(keys):6d} {n_weak:6d} {n_weak / max(len(keys), 1):8.3f}")
+
+
+def cn0_fading(rows, direct_m=3.0, min_pass=20):
+    """How the C/N0 of the direct signals (|residual at the truth| < direct_m)
+    spreads: a least-squares fit a + b sqrt(sin el) (the simulator's LOS
+    model) and the standard deviation about it; that deviation split into a
+    per-satellite offset (the spread of each satellite's mean, satellites
+    with at least min_pass values) and what varies within a satellite's
+    pass; and the correlation of the within-pass part at lags of 1, 2, 5, 10
+    and 30 s (the memory of a fading)."""
+    direct = [r for r in rows if abs(r[4]) < direct_m]
+    if len(direct) < 10:
+        print(f"C/N0 fading: only {len(direct)} direct signals")
+        return
+    xs = [math.sqrt(max(math.sin(math.radians(r[2])), 0.0)) for r in direct]
+    ys = [r[3] for r in direct]
+    mx, my = statistics.mean(xs), statistics.mean(ys)
+    sxx = sum((x - mx) ** 2 for x in xs)
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else 0.0
+    a = my - b * mx
+    res = [y - (a + b * x) for x, y in zip(xs, ys)]
+    per = collections.defaultdict(dict)  # sat -> tow -> residual about the fit
+    for r, e in zip(direct, res):
+        per[r[1]][round(float(r[0]), 3)] = e
+    passes = {s: v for s, v in per.items() if len(v) >= min_pass}
+    means = {s: statistics.mean(v.values()) for s, v in passes.items()}
+    within = [e - means[s] for s, v in passes.items() for e in v.values()]
+    print(f"C/N0 fading of {len(direct)} direct signals (|r| < {direct_m:g} m): fit {a:.1f} + {b:.1f} sqrt(sin el) "
+          f"dB-Hz (horizon {a:.1f}, zenith {a + b:.1f}), std about it {statistics.pstdev(res):.2f} dB")
+    if len(means) < 2 or not within:
+        return
+    print(f"  per-satellite offset std {statistics.pstdev(means.values()):.2f} dB ({len(means)} satellites with "
+          f">= {min_pass} values), within a pass std {statistics.pstdev(within):.2f} dB")
+    var = statistics.pvariance(within)
+    for lag in (1, 2, 5, 10, 30):
+        prod = [(e - means[s]) * (v[round(t + lag, 3)] - means[s])
+                for s, v in passes.items() for t, e in v.items() if round(t + lag, 3) in v]
+        if len(prod) >= 10 and var > 0:
+            print(f"  correlation at {lag:2d} s: {statistics.mean(prod) / var:5.2f} ({len(prod)} pairs)")
 
 
 if __name__ == "__main__":

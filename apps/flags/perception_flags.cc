@@ -283,6 +283,10 @@ const FlagGroup<LosOptions>& LosFlags() {
                 "possible bus: a satellite behind it only is NLOS when its C/N0 is this far below the expected "
                 "direct C/N0 of its elevation, dB",
                 &L::possible, &perception::PossibleBusOptions::drop_db),
+          Field("nlos_possible_drop_sigmas",
+                "possible bus: ... and at least this many sigmas of the elevation band's C/N0 spread, "
+                "(q0.9 - q0.75) / 0.607 (0: --nlos_possible_drop_db only)",
+                &L::possible, &perception::PossibleBusOptions::drop_sigmas),
           Field("nlos_possible_quantile",
                 "possible bus: the expected direct C/N0 is this quantile of the C/N0 seen so far in the elevation band",
                 &L::possible, &perception::PossibleBusOptions::quantile),

@@ -13,6 +13,7 @@ namespace skygraph::sim {
 namespace {
 
 constexpr uint64_t kFamilyStream = 0xFA417;
+constexpr uint64_t kReceiverStream = 0xFA418;  // the receiver's draws: the scene's stay as they were
 constexpr double kRouteBack_m = 300.0;       // the rig starts this far along the street (at the origin)
 constexpr double kRouteAhead_m = 500.0;      // the street continues this far beyond it
 constexpr double kMaxLateral_m = 11.0;       // vehicle centres stay within the carriageway, metres from the centre line
@@ -51,6 +52,7 @@ class Drawer {
     DrawBuildings();
     for (int i = Count(f_.pedestrians); i > 0; --i) DrawKerbside(false);
     for (int i = Count(f_.poles); i > 0; --i) DrawKerbside(true);
+    DrawReceiver(seed);
     const std::string invalid = s_.Validate();
     if (!invalid.empty()) {
       return Result<ScenarioOptions>::Error("family seed " + std::to_string(seed) + ": the drawn scene is invalid: " +
@@ -65,6 +67,13 @@ class Drawer {
     return std::min(hi, lo + static_cast<int>(std::floor(rng_.Uniform() * (hi - lo + 1))));
   }
   double Draw(const Interval& r) { return Round(rng_.Uniform(r.min, r.max)); }
+
+  // The receiver's C/N0 fading, from its own stream.
+  void DrawReceiver(uint64_t seed) {
+    Rng receiver(seed, kReceiverStream);
+    s_.cn0_fade_sigma_dbhz = Round(receiver.Uniform(f_.cn0_fade_sigma_dbhz.min, f_.cn0_fade_sigma_dbhz.max));
+    s_.cn0_fade_time_s = Round(receiver.Uniform(f_.cn0_fade_time_s.min, f_.cn0_fade_time_s.max));
+  }
 
   void DrawStreet() {
     const double heading = rng_.Uniform(0.0, 2.0 * kPi);  // clockwise from north

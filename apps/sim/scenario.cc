@@ -101,7 +101,8 @@ bool ApplyFamilyFlag(const std::string& name, const std::string& value, FamilyOp
       {"family_buses", &f->buses}, {"family_bus_distance_m", &f->bus_distance_m},
       {"family_relative_speed_mps", &f->relative_speed_mps}, {"family_distractors", &f->distractors},
       {"family_cars", &f->cars}, {"family_pedestrians", &f->pedestrians}, {"family_poles", &f->poles},
-      {"family_pavement_m", &f->pavement_m}, {"family_start_gps_tow_s", &f->start_gps_tow_s}};
+      {"family_pavement_m", &f->pavement_m}, {"family_start_gps_tow_s", &f->start_gps_tow_s},
+      {"family_cn0_fade_sigma_dbhz", &f->cn0_fade_sigma_dbhz}, {"family_cn0_fade_time_s", &f->cn0_fade_time_s}};
   const std::map<std::string, double*> probabilities = {
       {"family_rig_stop_probability", &f->rig_stop_probability},
       {"family_occluder_probability", &f->occluder_probability},
@@ -166,6 +167,8 @@ std::string FamilyText(const FamilyOptions& f) {
   add("family_open_side_probability", Num(f.open_side_probability));
   add("family_time_field_probability", Num(f.time_field_probability));
   add("family_start_gps_tow_s", IntervalText(f.start_gps_tow_s));
+  add("family_cn0_fade_sigma_dbhz", IntervalText(f.cn0_fade_sigma_dbhz));
+  add("family_cn0_fade_time_s", IntervalText(f.cn0_fade_time_s));
   return s;
 }
 
@@ -180,7 +183,8 @@ std::string ValidateFamily(const FamilyOptions& f, std::string* flag) {
       {"family_buses", &f.buses}, {"family_bus_distance_m", &f.bus_distance_m},
       {"family_relative_speed_mps", &f.relative_speed_mps}, {"family_distractors", &f.distractors},
       {"family_cars", &f.cars}, {"family_pedestrians", &f.pedestrians}, {"family_poles", &f.poles},
-      {"family_pavement_m", &f.pavement_m}, {"family_start_gps_tow_s", &f.start_gps_tow_s}};
+      {"family_pavement_m", &f.pavement_m}, {"family_start_gps_tow_s", &f.start_gps_tow_s},
+      {"family_cn0_fade_sigma_dbhz", &f.cn0_fade_sigma_dbhz}, {"family_cn0_fade_time_s", &f.cn0_fade_time_s}};
   for (const auto& [name, r] : intervals) {
     if (!(r->min <= r->max) || r->min < 0.0) return fail(name, "needs 0 <= min <= max");
   }
@@ -207,6 +211,8 @@ std::string ValidateFamily(const FamilyOptions& f, std::string* flag) {
     if (!(r.min >= 3.0 && r.max >= r.min)) return fail("family_building_heights_m", "each class needs 3 m <= min <= max");
   }
   if (f.start_gps_tow_s.max >= kSecondsPerWeek) return fail("family_start_gps_tow_s", "must be below 604800 s");
+  if (f.cn0_fade_sigma_dbhz.max > 20.0) return fail("family_cn0_fade_sigma_dbhz", "at most 20 dB-Hz");
+  if (f.cn0_fade_time_s.min <= 0.0) return fail("family_cn0_fade_time_s", "must be > 0 s");
   const std::pair<const char*, double> probabilities[] = {
       {"family_rig_stop_probability", f.rig_stop_probability},
       {"family_occluder_probability", f.occluder_probability},
@@ -284,6 +290,7 @@ Status ApplyScenarioFlag(const std::string& text, const std::string& where, int 
       {"beidou_isb_m", &o->beidou_isb_m}, {"galileo_isb_m", &o->galileo_isb_m},
       {"cn0_zenith_dbhz", &o->cn0_zenith_dbhz}, {"cn0_horizon_dbhz", &o->cn0_horizon_dbhz},
       {"cn0_sat_sigma_dbhz", &o->cn0_sat_sigma_dbhz}, {"cn0_noise_dbhz", &o->cn0_noise_dbhz},
+      {"cn0_fade_sigma_dbhz", &o->cn0_fade_sigma_dbhz}, {"cn0_fade_time_s", &o->cn0_fade_time_s},
       {"reflection_loss_db", &o->reflection_loss_db}, {"tracking_threshold_dbhz", &o->tracking_threshold_dbhz},
       {"min_elevation_deg", &o->min_elevation_deg}, {"code_sigma_45_m", &o->code_sigma_45_m},
       {"phase_sigma_m", &o->phase_sigma_m}, {"doppler_sigma_mps", &o->doppler_sigma_mps},
@@ -490,6 +497,9 @@ std::string ScenarioOptions::Validate() const {
       {"cn0_horizon_dbhz", cn0_horizon_dbhz > 0.0, "must be > 0 dB-Hz", cn0_horizon_dbhz},
       {"cn0_sat_sigma_dbhz", cn0_sat_sigma_dbhz >= 0.0, "must be >= 0", cn0_sat_sigma_dbhz},
       {"cn0_noise_dbhz", cn0_noise_dbhz >= 0.0, "must be >= 0", cn0_noise_dbhz},
+      {"cn0_fade_sigma_dbhz", cn0_fade_sigma_dbhz >= 0.0 && cn0_fade_sigma_dbhz <= 20.0, "must be in [0, 20] dB-Hz",
+       cn0_fade_sigma_dbhz},
+      {"cn0_fade_time_s", cn0_fade_time_s > 0.0, "must be > 0 s", cn0_fade_time_s},
       {"reflection_loss_db", reflection_loss_db >= 0.0, "must be >= 0 dB (a reflection loses power)",
        reflection_loss_db},
       {"tracking_threshold_dbhz", tracking_threshold_dbhz >= 0.0, "must be >= 0", tracking_threshold_dbhz},
@@ -622,7 +632,8 @@ std::string ScenarioOptions::ToFlags() const {
       {"clock_drift_noise_sps", clock_drift_noise_sps}, {"beidou_isb_m", beidou_isb_m},
       {"galileo_isb_m", galileo_isb_m}, {"cn0_zenith_dbhz", cn0_zenith_dbhz},
       {"cn0_horizon_dbhz", cn0_horizon_dbhz}, {"cn0_sat_sigma_dbhz", cn0_sat_sigma_dbhz},
-      {"cn0_noise_dbhz", cn0_noise_dbhz}, {"reflection_loss_db", reflection_loss_db},
+      {"cn0_noise_dbhz", cn0_noise_dbhz}, {"cn0_fade_sigma_dbhz", cn0_fade_sigma_dbhz},
+      {"cn0_fade_time_s", cn0_fade_time_s}, {"reflection_loss_db", reflection_loss_db},
       {"tracking_threshold_dbhz", tracking_threshold_dbhz}, {"min_elevation_deg", min_elevation_deg},
       {"code_sigma_45_m", code_sigma_45_m}, {"phase_sigma_m", phase_sigma_m},
       {"doppler_sigma_mps", doppler_sigma_mps}, {"multipath_max_elevation_deg", multipath_max_elevation_deg},

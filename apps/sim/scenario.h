@@ -102,6 +102,10 @@ struct FamilyOptions {
                                                 // (low shops, mid-rises, high-rises), one drawn per side, metres
   double open_side_probability = 0.15;          // a side of the street without buildings
   double time_field_probability = 0.7;          // the scans carry the per-point `time` field
+  // The receiver's C/N0 fading (ScenarioOptions::cn0_fade_*), drawn from a
+  // stream of its own (the scene's other draws do not change with it).
+  Interval cn0_fade_sigma_dbhz{0.0, 0.0};       // dB-Hz
+  Interval cn0_fade_time_s{5.0, 5.0};           // seconds
   Interval start_gps_tow_s{0.0, 601200.0};      // first epoch, drawn in whole seconds of the week
 };
 
@@ -170,6 +174,11 @@ struct ScenarioOptions {
   double cn0_horizon_dbhz = 30.0;         // LOS C/N0 at the horizon, dB-Hz
   double cn0_sat_sigma_dbhz = 1.5;        // per-satellite power offset, 1 sigma, dB-Hz
   double cn0_noise_dbhz = 0.7;            // per-epoch C/N0 noise, 1 sigma, dB-Hz
+  // Fading of every signal the receiver tracks (foliage, diffraction,
+  // the car body, short reflections): per satellite a first-order
+  // Gauss-Markov process, stationary sigma and correlation time. 0: none.
+  double cn0_fade_sigma_dbhz = 0.0;       // 1 sigma, dB-Hz
+  double cn0_fade_time_s = 5.0;           // correlation time, seconds
   double reflection_loss_db = 8.0;        // power lost in a reflection (concrete/glass facade, bus side), dB
   double tracking_threshold_dbhz = 25.0;  // weaker signals are not tracked, dB-Hz
   double min_elevation_deg = 5.0;         // the receiver tracks above this, degrees

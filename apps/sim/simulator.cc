@@ -355,6 +355,8 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
 
   Rng sat_rng(o.seed, 1), noise_rng(o.seed, 2), lidar_rng(o.seed, 3), clock_rng(o.seed, 4);
   Rng second_rng(o.seed, 5);  // noise of the second code: the first signal's draws stay as they were
+  Rng fade_rng(o.seed, 6);    // C/N0 fading: the other draws stay as they were
+  std::map<SatId, double> fade_dbhz;  // per satellite, the fading's present value
   std::map<SatId, SatConstants> constants;
   for (const SatId& s : sats) {
     SatConstants c;
@@ -426,6 +428,18 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
     const Eigen::Vector3d rx_m = EnuToEcef(ant_m, origin_ecef), rx_p = EnuToEcef(ant_p, origin_ecef);
     const Llh llh = EcefToLlh(rx);
     const Eigen::Matrix3d r_enu_ecef = RotationEnuFromEcef(llh);
+
+    // C/N0 fading of every satellite (tracked or not, so that the draws do
+    // not depend on the sky): x' = a x + sqrt(1 - a^2) sigma w, a = exp(-dt / tau).
+    if (o.cn0_fade_sigma_dbhz > 0.0) {
+      const double a = std::exp(-dt / o.cn0_fade_time_s);
+      for (const SatId& sat : sats) {
+        const double w = fade_rng.Normal(o.cn0_fade_sigma_dbhz);
+        const auto it = fade_dbhz.find(sat);
+        if (it == fade_dbhz.end()) fade_dbhz[sat] = w;
+        else it->second = a * it->second + std::sqrt(1.0 - a * a) * w;
+      }
+    }
 
     ObsEpoch epoch;
     epoch.time = tag;
@@ -517,6 +531,7 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
         reflector = std::string(ObjectKindName(snap.boxes[refl->box].kind)) + "_" +
                     std::to_string(snap.boxes[refl->box].id) + "_face" + std::to_string(refl->face);
       }
+      if (const auto f = fade_dbhz.find(sat); f != fade_dbhz.end()) cn0 += f->second;
       cn0 += noise_rng.Normal(o.cn0_noise_dbhz);
       if (cn0 < o.tracking_threshold_dbhz) {
         ++report.absent;

@@ -6,7 +6,9 @@
 // marked and 132 of 269 delayed ones). The oracle marks (|residual at the truth| > 5 m) must hold
 // nearly every used satellite-epoch that the simulator delayed by more than
 // 15 m, and almost none whose simulated error is under 2 m. A missing input
-// stops the script with a message naming the file.
+// stops the script with a message naming the file. --cn0_fading measures
+// the simulator's C/N0 fading back: none on the plain log (0.7 dB of noise
+// within a pass, no memory), sigma 4 dB and 5 s on a log simulated with it.
 #include <sys/wait.h>
 
 #include <cmath>
@@ -124,6 +126,36 @@ TEST(TruthResiduals, OracleMarksAreTheSimulatedDelays) {
   EXPECT_GE(direct, 0.0) << rule;
   EXPECT_LE(direct, 0.05) << rule;
   EXPECT_GE(reflected, 0.6) << rule;
+
+  // --cn0_fading: the within-pass spread and its 1 s correlation.
+  const auto fading = [&](const std::string& solved, const std::string& name, double* within, double* lag1) {
+    ASSERT_EQ(Shell("python3 " + kScript + " " + solved + " ls --cn0_fading", dir + "/" + name), 0)
+        << skygraph::ReadWholeFile(dir + "/" + name);
+    const std::string text = skygraph::ReadWholeFile(dir + "/" + name);
+    const size_t w = text.find("within a pass std "), c = text.find("correlation at  1 s: ");
+    ASSERT_NE(w, std::string::npos) << text;
+    ASSERT_NE(c, std::string::npos) << text;
+    *within = std::stod(text.substr(w + 18));
+    *lag1 = std::stod(text.substr(c + 21));
+  };
+  double within = 0.0, lag1 = 0.0;
+  fading(out, "fading_none.txt", &within, &lag1);
+  EXPECT_NEAR(within, 0.7, 0.15);
+  EXPECT_NEAR(lag1, 0.0, 0.1);
+  const std::string faded = dir + "/faded", faded_out = dir + "/faded_out";
+  ASSERT_EQ(Shell(kBin + "skygraph_simulate --scenario=" + std::string(SKYGRAPH_SOURCE_DIR) +
+                    "/config/scenarios/busstop_static.flags --set='duration_s=180|lidar=false|cn0_fade_sigma_dbhz=4|"
+                    "cn0_fade_time_s=5' --out=" + faded,
+                dir + "/simulate_faded.txt"),
+            0)
+      << skygraph::ReadWholeFile(dir + "/simulate_faded.txt");
+  ASSERT_EQ(Shell(kBin + "skygraph_solve --log=" + faded + " --modes=ls --sat_csv=true --quiet --out=" + faded_out,
+                dir + "/solve_faded.txt"),
+            0);
+  fading(faded_out, "fading_4db.txt", &within, &lag1);
+  // Less the part of the fade that each pass's mean takes along, about sigma^2 2 tau / T.
+  EXPECT_NEAR(within, std::sqrt(16.0 * (1.0 - 2.0 * 5.0 / 180.0) + 0.49), 0.5);
+  EXPECT_NEAR(lag1, 16.0 * std::exp(-0.2) / (16.0 + 0.49), 0.1);
 
   // A run without --sat_csv: the script names the missing file and fails.
   fs::remove(out + "/ls_sats.csv");

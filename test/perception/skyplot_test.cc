@@ -188,6 +188,38 @@ TEST(Skyplot, PossibleBusMarksOnlyAWeakSignal) {
   EXPECT_NE(o.Validate(), "");
 }
 
+// A receiver whose direct signals spread by several dB (fading): the drop
+// grows to drop_sigmas of the band's spread, (q0.9 - q0.75) / 0.607, and a
+// signal 11 dB under the expected one is no longer called reflected.
+TEST(Skyplot, PossibleBusDropGrowsWithTheSpreadOfTheDirectSignals) {
+  Cn0Profile profile(5.0);
+  const SatDirection behind = Sat(26, 8, 54);
+  // 100 values: 75 at 38, 15 at 41, 10 at 44 dB-Hz: q0.75 = 38, q0.9 = 41 (bin centres 0.125 above).
+  for (int i = 0; i < 75; ++i) profile.Add(behind.azel.elevation_rad, 38.0);
+  for (int i = 0; i < 15; ++i) profile.Add(behind.azel.elevation_rad, 41.0);
+  for (int i = 0; i < 10; ++i) profile.Add(behind.azel.elevation_rad, 44.0);
+  double expected = 0.0, spread = 0.0;
+  ASSERT_TRUE(profile.Expected(behind.azel.elevation_rad, 0.9, 30, &expected, 0.0, &spread));
+  EXPECT_NEAR(expected, 41.125, 1e-9);
+  EXPECT_NEAR(spread, 3.0 / (1.2816 - 0.6745), 1e-9);
+  LosOptions o;
+  o.possible.min_samples = 30;
+  o.possible.drop_sigmas = 0.0;  // the fixed 6 dB only
+  LineOfSight los{LosState::kLos, "clear of the buses"};
+  EXPECT_TRUE(LosClassifier(o).ClassifyPossible({BusBeside()}, Sat(26, 8, 54, 30.0), profile, &los));
+  EXPECT_EQ(los.state, LosState::kNlos) << los.reason;
+  o.possible.drop_sigmas = 3.6;  // 17.8 dB: the threshold falls to 23.3 dB-Hz
+  los = {LosState::kLos, "clear of the buses"};
+  EXPECT_FALSE(LosClassifier(o).ClassifyPossible({BusBeside()}, Sat(26, 8, 54, 30.0), profile, &los));
+  EXPECT_EQ(los.state, LosState::kLos);
+  EXPECT_NE(los.reason.find("3.6 sigmas of a 4.9 dB spread"), std::string::npos) << los.reason;
+  los = {LosState::kLos, "clear of the buses"};
+  EXPECT_TRUE(LosClassifier(o).ClassifyPossible({BusBeside()}, Sat(26, 8, 54, 23.0), profile, &los));
+  EXPECT_NE(los.reason.find("23.0 <= 23.3"), std::string::npos) << los.reason;
+  o.possible.drop_sigmas = -1.0;
+  EXPECT_NE(o.Validate(), "");
+}
+
 TEST(Skyplot, NoBusMeansLos) {
   for (NlosMethod m : {NlosMethod::kPaper, NlosMethod::kGeometric}) {
     LosOptions o;

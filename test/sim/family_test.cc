@@ -2,7 +2,8 @@
 // same scene, other seeds other scenes; over 50 seeds every drawn scene is
 // physically possible (Scene::CheckPlacement) and the draws cover the stated
 // ranges (LiDAR height, rig kinds, bus count, distances, behaviours,
-// occluders, distractors, headings, start times); the drawn scene written as
+// occluders, distractors, headings, start times, the receiver's C/N0
+// fading); the drawn scene written as
 // flags reads back and simulates to the same bytes; bad ranges name the line.
 #include "apps/sim/family.h"
 
@@ -64,6 +65,7 @@ TEST(Family, FiftySeedsArePossibleAndCoverTheRanges) {
   std::map<int, int> bus_counts;
   int near = 0, middle = 0, far = 0, trucks = 0, vans = 0, cars = 0, bumper = 0, roof = 0, no_time = 0, ccw = 0;
   double h_min = 1e9, h_max = -1e9, heading_min = 1e9, heading_max = -1e9, tow_min = 1e9, tow_max = -1e9;
+  double fade_min = 1e9, fade_max = -1e9;
   for (uint64_t seed = 1; seed <= 50; ++seed) {
     auto d = DrawScenario(Seeded(seed));
     ASSERT_TRUE(d.ok()) << "seed " << seed << ": " << d.message();
@@ -80,6 +82,12 @@ TEST(Family, FiftySeedsArePossibleAndCoverTheRanges) {
     tow_min = std::min(tow_min, s.start_gps_tow_s);
     tow_max = std::max(tow_max, s.start_gps_tow_s);
     EXPECT_EQ(s.start_gps_tow_s, std::floor(s.start_gps_tow_s));
+    EXPECT_GE(s.cn0_fade_sigma_dbhz, 0.0);
+    EXPECT_LE(s.cn0_fade_sigma_dbhz, 5.0);
+    EXPECT_GE(s.cn0_fade_time_s, 2.0);
+    EXPECT_LE(s.cn0_fade_time_s, 10.0);
+    fade_min = std::min(fade_min, s.cn0_fade_sigma_dbhz);
+    fade_max = std::max(fade_max, s.cn0_fade_sigma_dbhz);
     rigs.insert(!s.rig_car ? "tripod" : (s.rig_speed_mps > 0.0 ? "moving" : "parked"));
     if (s.rig_car) (s.lidar_mount_x_m > 0.0 ? bumper : roof) += 1;
     no_time += !s.lidar_time_field;
@@ -135,6 +143,8 @@ TEST(Family, FiftySeedsArePossibleAndCoverTheRanges) {
   EXPECT_GT(heading_max - heading_min, 270.0);
   EXPECT_GT(tow_max - tow_min, 300000.0);
   EXPECT_GE(occluders.size(), 3u);
+  EXPECT_LT(fade_min, 1.0);
+  EXPECT_GT(fade_max, 4.0);
 }
 
 TEST(Family, DrawnSceneWrittenAsFlagsSimulatesToTheSameBytes) {

@@ -2,7 +2,8 @@
 // values, seed ranges, and a run over a few short scenes of the random
 // family whose outputs (summary.json, montecarlo.csv, table.txt) read back
 // and agree with each other: the "all" category is the overall score, the
-// distance, motion, occlusion and view categories partition it, the per-scene
+// distance, motion, occlusion and view categories partition it (and the
+// receivers' C/N0 fading partitions all of it), the per-scene
 // rows add up to the totals, and a second run reuses the kept logs.
 #include "apps/montecarlo.h"
 
@@ -96,7 +97,8 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     for (int c : cats) n += s->categories[c].*field;
     return n;
   };
-  const NlosCategory& no_bus = s->categories.back();
+  ASSERT_EQ(s->categories.size(), 20u);
+  const NlosCategory& no_bus = s->categories[17];
   ASSERT_EQ(no_bus.name, "no bus in range");
   EXPECT_EQ(no_bus.true_positive + no_bus.false_negative, 0);  // blocked satellite-epochs always have their bus
   EXPECT_EQ(s->blocked_unattributed, 0);
@@ -110,7 +112,10 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     EXPECT_EQ(total({10, 11}, field), owned);
     EXPECT_EQ(total({12, 13, 14}, field), owned);  // the LiDAR's mount
     EXPECT_EQ(total({15, 16}, field), owned);      // the bus visible in the epoch's scan or hidden
+    EXPECT_EQ(total({18, 19}, field), all.*field);  // the scene's receiver: every satellite-epoch
   }
+  EXPECT_EQ(s->categories[18].name, "C/N0 fade < 2.5 dB");
+  EXPECT_EQ(s->categories[19].name, "C/N0 fade >= 2.5 dB");
   EXPECT_EQ(s->categories[12].name, "LiDAR tripod");
   EXPECT_EQ(s->categories[16].name, "bus hidden");
   // Detection: the distance bins add up to the per-scene counts.

@@ -4,7 +4,8 @@
 // bus-stop scenario blocks several satellites with a bus, a log is
 // byte-identical for the same seed, and the log layout is complete;
 // rig.flags carries the car's footprint (none for a tripod) and the turn of
-// the raw scans; sim/objects.csv agrees with the points of each scan.
+// the raw scans; sim/objects.csv agrees with the points of each scan; the
+// C/N0 fading has the sigma and the correlation time it is given.
 #include "apps/sim/simulator.h"
 
 #include <cmath>
@@ -284,6 +285,63 @@ TEST(Simulator, BusStopBlocksSeveralSatellites) {
   EXPECT_NE(pcd.find("FIELDS x y z intensity ring time\n"), std::string::npos);
   EXPECT_NE(pcd.find("DATA binary\n"), std::string::npos);
   EXPECT_NE(ReadAll(dir + "/rig.flags").find("--antenna_in_lidar_m=0.0000,0.0000,0.3500"), std::string::npos);
+}
+
+// The C/N0 of the direct signals about their elevation model, per
+// satellite less its mean (the per-satellite offset): its standard
+// deviation and lag-1 correlation over an open-sky log.
+struct FadeStats {
+  double sigma = 0.0, lag1 = 0.0;
+  int n = 0;
+};
+FadeStats DirectCn0Fading(const ScenarioOptions& o, const std::string& dir) {
+  EXPECT_TRUE(SimulateLog(o, dir).ok());
+  std::map<std::string, std::map<double, double>> by_sat;  // sat -> tow -> C/N0 less the elevation model
+  for (const auto& row : ReadCsv(dir + "/sim/signals.csv")) {
+    if (row[5] != "los") continue;
+    const double sin_el = std::sin(std::stod(row[4]) * kDegToRad);
+    by_sat[row[2]][std::stod(row[1])] =
+        std::stod(row[10]) - (o.cn0_horizon_dbhz + (o.cn0_zenith_dbhz - o.cn0_horizon_dbhz) * std::sqrt(sin_el));
+  }
+  double ss = 0.0, lag = 0.0;
+  int n = 0, pairs = 0;
+  for (auto& [sat, series] : by_sat) {
+    if (series.size() < 100) continue;
+    double mean = 0.0;
+    for (const auto& [t, x] : series) mean += x / series.size();
+    for (const auto& [t, x] : series) {
+      ss += (x - mean) * (x - mean);
+      ++n;
+      const auto next = series.find(t + 1.0);
+      if (next != series.end()) {
+        lag += (x - mean) * (next->second - mean);
+        ++pairs;
+      }
+    }
+  }
+  FadeStats f;
+  f.n = n;
+  if (n > 0 && pairs > 0) {
+    f.sigma = std::sqrt(ss / n);
+    f.lag1 = (lag / pairs) / (ss / n);
+  }
+  return f;
+}
+
+TEST(Simulator, Cn0FadingHasItsSigmaAndCorrelationTime) {
+  ScenarioOptions o = Vacuum(Load("open_sky.flags"));
+  o.duration_s = 900.0;
+  const FadeStats none = DirectCn0Fading(o, Out("fade_none"));
+  ASSERT_GT(none.n, 3000);
+  // Per-epoch noise only (0.7 dB-Hz) and the 0.25 dB-Hz rounding: no memory.
+  EXPECT_NEAR(none.sigma, std::hypot(o.cn0_noise_dbhz, 0.25 / std::sqrt(12.0)), 0.05);
+  EXPECT_NEAR(none.lag1, 0.0, 0.06);
+  o.cn0_fade_sigma_dbhz = 4.0;
+  o.cn0_fade_time_s = 5.0;
+  const FadeStats fade = DirectCn0Fading(o, Out("fade_4db"));
+  const double total2 = 16.0 + o.cn0_noise_dbhz * o.cn0_noise_dbhz;
+  EXPECT_NEAR(fade.sigma, std::sqrt(total2), 0.3);
+  EXPECT_NEAR(fade.lag1, 16.0 * std::exp(-1.0 / 5.0) / total2, 0.06);
 }
 
 TEST(Simulator, SameSeedSameBytesOtherSeedOtherNoise) {
