@@ -529,7 +529,7 @@ bool LidarNlosMarker::UpdateTrackerWithScan(size_t i, double t_tracker, double t
     perception::Box3 b = world_box;
     b.center_m = R_enu_lidar.transpose() * (world_box.center_m - world) + antenna_in_lidar_m_;
     b.axes = R_enu_lidar.transpose() * world_box.axes;
-    return perception::LookInto(*points, b, options_.look_face_margin_m);
+    return perception::LookInto(*points, b, options_.look_face_margin_m, detector_.options().crop.ego_box);
   };
   tracker->Update(t_tracker, buses, look);
   return true;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <tuple>
 
 #include <Eigen/Dense>
@@ -18,8 +19,33 @@ Eigen::Matrix2d CentreCovariance(const BusMeasurement& m, double sigma_m) {
 
 }  // namespace
 
-RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m) {
+bool SegmentCrosses(const AxisBox& box, const Eigen::Vector3d& p) {
+  double t0 = 0.0, t1 = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = box.min_m[k], hi = box.max_m[k];
+    if (std::abs(p[k]) < 1e-12) {
+      if (0.0 < lo || 0.0 > hi) return false;
+      continue;
+    }
+    double a = lo / p[k], b = hi / p[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m, const std::optional<AxisBox>& ego) {
   RayEvidence e;
+  if (ego && !ego->Contains(Eigen::Vector3f::Zero())) {  // a footprint around the sensor hides nothing it can tell
+    std::vector<Eigen::Vector3d> probes = box.Corners();
+    probes.push_back(box.center_m);
+    for (const Eigen::Vector3d& p : probes) {
+      ++e.probes;
+      e.shadowed += SegmentCrosses(*ego, p);
+    }
+  }
   // Only rays within the box's azimuth interval can enter it.
   const std::vector<Eigen::Vector3d> corners = box.Corners();
   const double az_c = std::atan2(box.center_m.y(), box.center_m.x());
@@ -61,8 +87,11 @@ std::string TrackerOptions::Validate() const {
   if (!(face_keep_s >= 0.0) || face_confirm_hits < 1 || face_min_points < 1) {
     return "tracker: need face_keep_s >= 0, face_confirm_hits >= 1 and face_min_points >= 1";
   }
+  if (!(ego_hidden_keep_s >= 0.0)) return "tracker: ego_hidden_keep_s must be >= 0";
   return "";
 }
+
+double TrackerOptions::LongestLife_s() const { return std::max({max_hidden_s, face_keep_s, ego_hidden_keep_s}); }
 
 void BusTracker::PredictTrack(Track* t, double t_s) const {
   const double dt = t_s - t->time_s;
@@ -116,11 +145,12 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     ++t.hits;
   }
   // Tracks not detected as a bus: what do the rays into them say?
-  std::vector<bool> gone(tracks_.size(), false);
+  std::vector<bool> gone(tracks_.size(), false), ego_hidden(tracks_.size(), false);
   for (size_t i = 0; i < tracks_.size(); ++i) {
     if (track_used[i] || !look) continue;
     const RayEvidence e = look(tracks_[i].box);
     const int reached = e.face + e.through;
+    ego_hidden[i] = reached == 0 && e.probes > 0 && 2 * e.shadowed >= e.probes;
     if (e.through >= options_.min_through && e.through >= options_.through_fraction * reached) {
       gone[i] = true;
     } else if (e.face > 0) {
@@ -135,7 +165,12 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     if (t.hits >= options_.face_confirm_hits && t_s - t.last_face_s <= options_.max_unseen_s) {
       hidden_s = std::max(hidden_s, options_.face_keep_s);
     }
-    if (gone[i] || t_s - t.last_seen_s > options_.max_unseen_s || t_s - t.last_bus_s > hidden_s) continue;
+    double unseen_s = options_.max_unseen_s;
+    if (ego_hidden[i]) {  // behind the vehicle's own body
+      unseen_s = std::max(unseen_s, options_.ego_hidden_keep_s);
+      hidden_s = std::max(hidden_s, options_.ego_hidden_keep_s);
+    }
+    if (gone[i] || t_s - t.last_seen_s > unseen_s || t_s - t.last_bus_s > hidden_s) continue;
     tracks_[kept++] = t;
   }
   tracks_.resize(kept);

@@ -32,10 +32,16 @@
 //     there than through_fraction allows through) is kept up to face_keep_s
 //     after its last detection, while that lasts (gaps up to max_unseen_s);
 //   - no ray reaches it (hidden behind something nearer, the vehicle itself,
-//     or out of the beams): kept on its prediction for at most max_unseen_s.
+//     or out of the beams): kept on its prediction for at most max_unseen_s;
+//     when the vehicle's own footprint (the crop's ego box) is what hides it
+//     (at least half of its probe points are in the footprint's shadow), for
+//     at most ego_hidden_keep_s after it was last seen or detected: a bus
+//     beside a car whose LiDAR is on the front bumper stays behind the car's
+//     body for as long as the two drive side by side.
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +49,7 @@
 
 #include "perception/point_cloud.h"
 #include "perception/rig.h"
+#include "perception/segmentation.h"
 
 namespace skygraph::perception {
 
@@ -59,23 +66,33 @@ struct TrackerOptions {
   double face_keep_s = 8.0;              // a confirmed track whose face is seen well is kept this long after its last detection, s
   int face_confirm_hits = 3;             // ... once detected in this many scans
   int face_min_points = 20;              // ... its face seen well: at least this many returns at it
+  double ego_hidden_keep_s = 10.0;       // a track the vehicle's own body hides is kept this long after it was
+                                         // last seen or detected, seconds (0: as any unseen track)
   // The longest a track lives after its last detection, seconds.
-  double LongestLife_s() const { return max_hidden_s > face_keep_s ? max_hidden_s : face_keep_s; }
+  double LongestLife_s() const;
   std::string Validate() const;
 };
 
 // What a scan's returns say about a predicted box: along the rays that
 // enter it, returns in front of it (something nearer hides it), at its near
 // face (the bus is there) or behind it (the sensor sees through it).
+// And, given the vehicle's footprint, how many of the box's probe points
+// (its 8 corners and its centre) the footprint hides from the sensor.
 struct RayEvidence {
   int blocked = 0;
   int face = 0;
   int through = 0;
+  int probes = 0;    // probe points tested against the footprint (0: no footprint)
+  int shadowed = 0;  // ... whose segment from the sensor crosses it
 };
 // The evidence of a scan (points in the sensor's frame, the sensor at the
 // origin) about a box in that frame; a return within face_margin_m of where
-// its ray enters the box is at its face.
-RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m);
+// its ray enters the box is at its face. ego: the vehicle's footprint in
+// the same frame (none: a static rig).
+RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m,
+                     const std::optional<AxisBox>& ego = std::nullopt);
+// Whether the segment from the origin to p crosses the box (slab test).
+bool SegmentCrosses(const AxisBox& box, const Eigen::Vector3d& p);
 
 // One bus detection of a scan, in the tracker's frame.
 struct BusMeasurement {

@@ -259,6 +259,10 @@ const FlagGroup<TrackerOptions>& TrackerFlags() {
           Field("track_face_confirm_hits", "... confirmed: detected as a bus in this many scans", &T::face_confirm_hits),
           Field("track_face_min_points", "... its face seen well: at least this many returns at it (and fewer through "
                 "than track_through_fraction)", &T::face_min_points),
+          Field("track_ego_hidden_keep_s",
+                "a track that the vehicle's own body hides (the ego box's shadow, no ray reaching it) is kept this "
+                "long after it was last seen or detected, seconds (0: as any unseen track)",
+                &T::ego_hidden_keep_s),
       });
   return group;
 }

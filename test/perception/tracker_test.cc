@@ -1,6 +1,7 @@
 // Bus tracks (perception/tracker.h): prediction of the constant-velocity
 // filter, gating and global nearest-neighbour assignment, tracks kept while
-// hidden and dropped when the sensor sees through them, and LookInto.
+// hidden and dropped when the sensor sees through them, tracks hidden by the
+// vehicle's own body kept longer, and LookInto (with the footprint's shadow).
 #include "perception/tracker.h"
 
 #include <cmath>
@@ -130,6 +131,68 @@ TEST(Tracker, ConfirmedTrackWithItsFaceSeenIsKeptLonger) {
   TrackerOptions bad;
   bad.face_min_points = 0;
   EXPECT_NE(bad.Validate(), "");
+}
+
+// A bus beside a car whose LiDAR is on its front bumper: once the bus is
+// behind the sensor, the car's body hides it and no ray reaches it. Kept on
+// its prediction for ego_hidden_keep_s, not just max_unseen_s; a track that
+// is unseen for another reason is not.
+TEST(Tracker, TrackHiddenByTheVehicleItselfIsKeptLonger) {
+  TrackerOptions o;
+  o.max_unseen_s = 1.0;
+  o.max_hidden_s = 3.0;
+  o.ego_hidden_keep_s = 5.0;
+  EXPECT_EQ(o.Validate(), "");
+  const auto ego_shadow = [](const Box3&) {
+    RayEvidence e;
+    e.probes = 9;
+    e.shadowed = 6;
+    return e;
+  };
+  const auto kept_for = [&](const BusTracker::Look& look) {
+    BusTracker tracker(o);
+    tracker.Update(0.0, {Seen(0.0, 4.0)}, Hidden);
+    double t = 0.0;
+    while (t < 20.0 && !tracker.tracks().empty()) tracker.Update(t += 0.1, {}, look);
+    return t;
+  };
+  EXPECT_NEAR(kept_for(ego_shadow), 5.1, 0.11);
+  EXPECT_NEAR(kept_for(Hidden), 1.1, 0.11);  // something nearer hides it, the footprint does not
+  const auto partly = [](const Box3&) {
+    RayEvidence e;
+    e.probes = 9;
+    e.shadowed = 3;  // fewer than half of its probes in the shadow
+    return e;
+  };
+  EXPECT_NEAR(kept_for(partly), 1.1, 0.11);
+  o.ego_hidden_keep_s = 0.0;  // off: as any unseen track
+  EXPECT_NEAR(kept_for(ego_shadow), 1.1, 0.11);
+  o.ego_hidden_keep_s = -1.0;
+  EXPECT_NE(o.Validate(), "");
+}
+
+// A bumper LiDAR's footprint (the car behind the sensor): a box beside the
+// car behind it is in its shadow, one ahead is not; a footprint around the
+// sensor itself tells nothing.
+TEST(Tracker, LookIntoCountsTheProbesInTheFootprintsShadow) {
+  AxisBox car;
+  car.min_m = Eigen::Vector3f(-4.85f, -1.0f, -0.83f);
+  car.max_m = Eigen::Vector3f(-0.05f, 1.0f, 0.72f);
+  Box3 beside = Bus(-6.0, 2.5);  // x -12.4..0.4, near face at y = 1.25
+  beside.center_m.z() = 1.4;     // the bus stands on the road, 0.83 m below the sensor
+  const RayEvidence hidden = LookInto(Points(), beside, 0.5, car);
+  EXPECT_EQ(hidden.probes, 9);
+  EXPECT_GE(2 * hidden.shadowed, hidden.probes) << hidden.shadowed;
+  const RayEvidence ahead = LookInto(Points(), Bus(10.0, 3.0), 0.5, car);
+  EXPECT_EQ(ahead.probes, 9);
+  EXPECT_EQ(ahead.shadowed, 0);
+  EXPECT_EQ(LookInto(Points(), beside, 0.5).probes, 0);  // no footprint
+  AxisBox around = car;
+  around.max_m.x() = 1.0f;  // holds the sensor
+  EXPECT_EQ(LookInto(Points(), beside, 0.5, around).probes, 0);
+  EXPECT_TRUE(SegmentCrosses(car, Eigen::Vector3d(-8.0, 0.0, 0.0)));
+  EXPECT_FALSE(SegmentCrosses(car, Eigen::Vector3d(-0.1, 0.0, 3.0)));   // steeply up, over the car's front
+  EXPECT_FALSE(SegmentCrosses(car, Eigen::Vector3d(-0.02, 0.0, 0.0)));  // ends before it
 }
 
 TEST(Tracker, LookIntoCountsRaysInFrontAtTheFaceAndThrough) {
