@@ -13,6 +13,23 @@ inline int FastFloor(float v) {
 }
 }  // namespace
 
+bool AxisBox::SegmentCrosses(const Eigen::Vector3d& p) const {
+  double t0 = 0.0, t1 = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = min_m[k], hi = max_m[k];
+    if (std::abs(p[k]) < 1e-12) {
+      if (0.0 < lo || 0.0 > hi) return false;
+      continue;
+    }
+    double a = lo / p[k], b = hi / p[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 std::string CropOptions::Validate() const {
   if (!(max_range_m > 0.0f)) return "crop: max_range_m must be > 0";
   if (!(min_z_m < max_z_m)) return "crop: min_z_m must be < max_z_m";

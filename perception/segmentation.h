@@ -27,6 +27,8 @@ struct AxisBox {
   bool Contains(const Eigen::Vector3f& p) const {
     return (p.array() >= min_m.array()).all() && (p.array() <= max_m.array()).all();
   }
+  // Whether the segment from the origin (the sensor) to p crosses the box (slab test).
+  bool SegmentCrosses(const Eigen::Vector3d& p) const;
 };
 
 struct CropOptions {

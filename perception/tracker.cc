@@ -19,23 +19,6 @@ Eigen::Matrix2d CentreCovariance(const BusMeasurement& m, double sigma_m) {
 
 }  // namespace
 
-bool SegmentCrosses(const AxisBox& box, const Eigen::Vector3d& p) {
-  double t0 = 0.0, t1 = 1.0;
-  for (int k = 0; k < 3; ++k) {
-    const double lo = box.min_m[k], hi = box.max_m[k];
-    if (std::abs(p[k]) < 1e-12) {
-      if (0.0 < lo || 0.0 > hi) return false;
-      continue;
-    }
-    double a = lo / p[k], b = hi / p[k];
-    if (a > b) std::swap(a, b);
-    t0 = std::max(t0, a);
-    t1 = std::min(t1, b);
-    if (t0 > t1) return false;
-  }
-  return true;
-}
-
 RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m, const std::optional<AxisBox>& ego) {
   RayEvidence e;
   if (ego && !ego->Contains(Eigen::Vector3f::Zero())) {  // a footprint around the sensor hides nothing it can tell
@@ -43,7 +26,7 @@ RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m
     probes.push_back(box.center_m);
     for (const Eigen::Vector3d& p : probes) {
       ++e.probes;
-      e.shadowed += SegmentCrosses(*ego, p);
+      e.shadowed += ego->SegmentCrosses(p);
     }
   }
   // Only rays within the box's azimuth interval can enter it.

@@ -91,8 +91,6 @@ struct RayEvidence {
 // the same frame (none: a static rig).
 RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m,
                      const std::optional<AxisBox>& ego = std::nullopt);
-// Whether the segment from the origin to p crosses the box (slab test).
-bool SegmentCrosses(const AxisBox& box, const Eigen::Vector3d& p);
 
 // One bus detection of a scan, in the tracker's frame.
 struct BusMeasurement {

@@ -17,21 +17,7 @@ inline float HorizontalRange(const Eigen::Vector3f& p) { return std::sqrt(p.x() 
 // Does the ray from the sensor in direction d pass through the vehicle's
 // own footprint before the range r (so that nothing beyond it can be seen)?
 bool ThroughEgo(const CropOptions& crop, const Eigen::Vector3d& d, double r) {
-  if (!crop.ego_box) return false;
-  double t0 = 0.0, t1 = r;
-  for (int k = 0; k < 3; ++k) {
-    const double lo = crop.ego_box->min_m[k], hi = crop.ego_box->max_m[k];
-    if (std::abs(d[k]) < 1e-12) {
-      if (0.0 < lo || 0.0 > hi) return false;
-      continue;
-    }
-    double ta = lo / d[k], tb = hi / d[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return false;
-  }
-  return true;
+  return crop.ego_box && crop.ego_box->SegmentCrosses(r * d);
 }
 
 // Outcome of one beam at a silhouette edge.

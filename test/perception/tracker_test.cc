@@ -190,9 +190,9 @@ TEST(Tracker, LookIntoCountsTheProbesInTheFootprintsShadow) {
   AxisBox around = car;
   around.max_m.x() = 1.0f;  // holds the sensor
   EXPECT_EQ(LookInto(Points(), beside, 0.5, around).probes, 0);
-  EXPECT_TRUE(SegmentCrosses(car, Eigen::Vector3d(-8.0, 0.0, 0.0)));
-  EXPECT_FALSE(SegmentCrosses(car, Eigen::Vector3d(-0.1, 0.0, 3.0)));   // steeply up, over the car's front
-  EXPECT_FALSE(SegmentCrosses(car, Eigen::Vector3d(-0.02, 0.0, 0.0)));  // ends before it
+  EXPECT_TRUE(car.SegmentCrosses(Eigen::Vector3d(-8.0, 0.0, 0.0)));
+  EXPECT_FALSE(car.SegmentCrosses(Eigen::Vector3d(-0.1, 0.0, 3.0)));   // steeply up, over the car's front
+  EXPECT_FALSE(car.SegmentCrosses(Eigen::Vector3d(-0.02, 0.0, 0.0)));  // ends before it
 }
 
 TEST(Tracker, LookIntoCountsRaysInFrontAtTheFaceAndThrough) {
