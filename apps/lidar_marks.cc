@@ -50,7 +50,7 @@ void LidarMarks::Observe(MeasurementSet* set) {
   }
   if (!IsPosition(position_)) return;
   UpdateGeometry(position_, *nav_, measurement_, set);
-  marker_->Observe(set->time, MotionFromSet(*set, position_));  // position and Doppler velocity
+  marker_->Observe(set->time, MotionFromSet(*set, position_), set);  // position, Doppler velocity, C/N0
 }
 
 Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {

@@ -372,7 +372,17 @@ Result<perception::RigAttitude> LidarNlosMarker::AttitudeAt(GpsTime t, std::stri
                                                 "rig.flags has no --static_heading_deg");
 }
 
-void LidarNlosMarker::Observe(GpsTime t, const RigMotion& motion) {
+// The C/N0 of every satellite with current geometry into the profile, once per epoch.
+void LidarNlosMarker::Profile(const MeasurementSet& set) {
+  if (profiled_until_ && !(set.time > *profiled_until_)) return;
+  profiled_until_ = set.time;
+  for (const Measurement& m : set.meas) {
+    if (m.Modelled() && m.range_m > 0.0) cn0_profile_.Add(m.azel.elevation_rad, m.cn0_dbhz);
+  }
+}
+
+void LidarNlosMarker::Observe(GpsTime t, const RigMotion& motion, const MeasurementSet* set) {
+  if (set != nullptr) Profile(*set);
   if (motion.position_ecef_m && !origin_ecef_m_) {
     origin_ecef_m_ = *motion.position_ecef_m;
     R_enu_ecef_ = RotationEnuFromEcef(EcefToLlh(*motion.position_ecef_m));
@@ -668,7 +678,7 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
     last_.sats.push_back(s);
     index.push_back(i);
   }
-  for (const perception::SatDirection& s : last_.sats) cn0_profile_.Add(s.azel.elevation_rad, s.cn0_dbhz);
+  Profile(*set);  // unless Observe has
   last_.los = classifier_.Classify(last_.buses_enu, last_.sats);
   for (size_t k = 0; k < last_.sats.size(); ++k) {
     possible_marks_ += classifier_.ClassifyPossible(last_.possible_enu, last_.sats[k], cn0_profile_, &last_.los[k]);

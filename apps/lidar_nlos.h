@@ -131,8 +131,11 @@ class LidarNlosMarker {
   // one it marks (options.track_lag_s): Observe every epoch in time order,
   // then Mark each (in time order, at most track_lag_s behind the last
   // observed one; the scans after the epoch whose motion is observed are
-  // tracked backwards to it).
-  void Observe(GpsTime t, const RigMotion& motion);
+  // tracked backwards to it). set (may be null): the epoch's measurements
+  // with current geometry; their C/N0 goes into the direct-signal profile
+  // of the possible buses now, so that an epoch is judged with the C/N0 of
+  // every epoch observed, up to the lag after it.
+  void Observe(GpsTime t, const RigMotion& motion, const MeasurementSet* set = nullptr);
   Result<bool> MarkObserved(MeasurementSet* set, std::vector<LosMark>* marks_out);
 
   // Detections of one scan of the index (deskewed with the motion of the
@@ -218,7 +221,9 @@ class LidarNlosMarker {
   LidarEpochReport last_;
   std::vector<std::string> warnings_;
   int epochs_without_heading_ = 0;
+  void Profile(const MeasurementSet& set);
   int possible_marks_ = 0;
+  std::optional<GpsTime> profiled_until_;  // the last epoch whose C/N0 is in cn0_profile_
   // Motion: ENU at the first known position; one sample per observed epoch.
   std::optional<Eigen::Vector3d> origin_ecef_m_;
   Eigen::Matrix3d R_enu_ecef_ = Eigen::Matrix3d::Identity();

@@ -264,7 +264,7 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
       }
       last = pos = sol.pos_ecef_m;
     }
-    marker.Observe(set.time, MotionFromSet(set, pos));
+    marker.Observe(set.time, MotionFromSet(set, pos), &set);
     pending.push_back(std::move(set));
     const GpsTime newest = pending.back().time;
     while (failed.ok() && !pending.empty() && marker.Due(pending.front().time, newest)) {

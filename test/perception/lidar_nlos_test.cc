@@ -453,34 +453,48 @@ TEST(LidarNlos, DriveWithoutPoseCsvTakesTheCourse) {
 // back from the later scans. Every epoch is still solved once, in order.
 // (The face it shows before is a possible bus, step 5: with that path on,
 // the real-time run marks some of them by their weak signal, no false one.)
-TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
+// A scene of the random family, simulated into a temporary log.
+void SimulateFamilySeed(uint64_t seed, const std::string& name, std::string* dir, LogPaths* paths) {
   auto family = sim::ReadScenarioFile(std::string(SKYGRAPH_SOURCE_DIR) + "/config/scenarios/random_street.flags");
   ASSERT_TRUE(family.ok()) << family.message();
   sim::ScenarioOptions seeded = family.value();
-  seeded.seed = 12;
+  seeded.seed = seed;
   auto scene = sim::DrawScenario(seeded);
   ASSERT_TRUE(scene.ok()) << scene.message();
-  const std::string dir = std::string(::testing::TempDir()) + "/lidar_nlos_lag_" + std::to_string(::getpid());
-  ASSERT_TRUE(sim::SimulateLog(scene.value(), dir).ok());
-  auto paths = LocateLog(dir);
-  ASSERT_TRUE(paths.ok()) << paths.message();
+  *dir = std::string(::testing::TempDir()) + "/lidar_nlos_" + name + "_" + std::to_string(::getpid());
+  ASSERT_TRUE(sim::SimulateLog(scene.value(), *dir).ok());
+  auto located = LocateLog(*dir);
+  ASSERT_TRUE(located.ok()) << located.message();
+  *paths = located.value();
+}
+
+// The solve run of such a log with the geometric LiDAR marks, scored against its truth.
+void SolveFamilyLog(const std::string& dir, const LogPaths& paths, std::vector<std::string> modes, double lag_s,
+                    double possible_m, std::vector<RunSummary>* runs) {
+  SolveConfig c;
+  c.lidar.detector.bus.possible_min_length_m = possible_m;
+  c.obs_path = paths.obs;
+  c.nav_paths = paths.nav;
+  c.log_dir = dir;
+  c.modes = std::move(modes);
+  c.nlos_method = "geometric";
+  c.lidar.track_lag_s = lag_s;
+  c.progress.mode = ProgressMode::kOff;
+  auto truth = Truth::ReadCsv(paths.truth);
+  ASSERT_TRUE(truth.ok());
+  c.truth = std::make_shared<Truth>(std::move(truth.value()));
+  auto run = RunSolve(c);
+  ASSERT_TRUE(run.ok()) << run.message();
+  runs->push_back(run.value());
+}
+
+TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
+  std::string dir;
+  LogPaths paths;
+  ASSERT_NO_FATAL_FAILURE(SimulateFamilySeed(12, "lag", &dir, &paths));
   std::vector<RunSummary> runs;
   for (const auto& [lag_s, possible_m] : std::vector<std::pair<double, double>>{{0.0, 0.0}, {4.0, 0.0}, {0.0, 3.5}}) {
-    SolveConfig c;
-    c.lidar.detector.bus.possible_min_length_m = possible_m;
-    c.obs_path = paths->obs;
-    c.nav_paths = paths->nav;
-    c.log_dir = dir;
-    c.modes = {"wls_esf", "wls_esf_ne"};
-    c.nlos_method = "geometric";
-    c.lidar.track_lag_s = lag_s;
-    c.progress.mode = ProgressMode::kOff;
-    auto truth = Truth::ReadCsv(paths->truth);
-    ASSERT_TRUE(truth.ok());
-    c.truth = std::make_shared<Truth>(std::move(truth.value()));
-    auto run = RunSolve(c);
-    ASSERT_TRUE(run.ok()) << run.message();
-    runs.push_back(run.value());
+    ASSERT_NO_FATAL_FAILURE(SolveFamilyLog(dir, paths, {"wls_esf", "wls_esf_ne"}, lag_s, possible_m, &runs));
   }
   const RunSummary &causal = runs[0], &lagged = runs[1];
   ASSERT_TRUE(lagged.has_nlos_score);
@@ -498,6 +512,27 @@ TEST(LidarNlos, SolveRunMarksFromLaterScansWithTheLag) {
   EXPECT_EQ(possible.nlos_marks_possible_bus, possible.nlos.marked);
   EXPECT_EQ(causal.nlos_marks_possible_bus, 0);
   EXPECT_EQ(lagged.nlos_marks_possible_bus, 0);
+}
+
+// A parked car with its LiDAR on the bumper beside a bus that only shows a
+// possible bus's face (family seed 74): the first epochs' satellites behind
+// it cannot be judged until their elevation's direct C/N0 is learned. With
+// the fixed lag, the profile holds the C/N0 of the epochs read ahead too,
+// so more of them are judged, and marked (20 s: 24 -> 30 marks, all true).
+TEST(LidarNlos, PossibleBusesLearnTheCn0OfTheEpochsReadAhead) {
+  std::string dir;
+  LogPaths paths;
+  ASSERT_NO_FATAL_FAILURE(SimulateFamilySeed(74, "profile", &dir, &paths));
+  std::vector<RunSummary> runs;
+  const double possible_m = perception::BusClassOptions().possible_min_length_m;  // the default
+  for (double lag_s : {0.0, 3.0}) {
+    ASSERT_NO_FATAL_FAILURE(SolveFamilyLog(dir, paths, {"wls_esf_ne"}, lag_s, possible_m, &runs));
+  }
+  const RunSummary &now = runs[0], &ahead = runs[1];
+  EXPECT_GE(now.nlos_marks_possible_bus, 10);
+  EXPECT_GE(ahead.nlos_marks_possible_bus, now.nlos_marks_possible_bus + 4);
+  EXPECT_EQ(ahead.nlos.marked, ahead.nlos.true_positive);
+  EXPECT_EQ(now.nlos.marked, now.nlos.true_positive);
 }
 
 TEST(LidarNlos, MissingScanFileIsAnErrorAtMark) {
