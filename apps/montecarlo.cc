@@ -64,6 +64,15 @@ std::string UnquotedField(std::string s) {
   return s;
 }
 
+// Counts by key, the largest first (ties by key).
+std::vector<std::pair<int, std::string>> ByCount(const std::map<std::string, int>& counts) {
+  std::vector<std::pair<int, std::string>> out;
+  for (const auto& [key, n] : counts) out.push_back({n, key});
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+  return out;
+}
+
 // A reason with its numbers as N ("length N m < N with one end cut"): the
 // key under which misses are counted.
 std::string ReasonKey(const std::string& reason) {
@@ -459,9 +468,12 @@ class SceneRun {
     std::map<int64_t, double> heading;
     for (const auto& f : poses.value()) heading[TowKey(std::atof(f[1].c_str()))] = std::atof(f[4].c_str());
     std::set<std::pair<int64_t, std::string>> is_blocked, is_marked;
+    std::map<std::pair<int64_t, std::string>, std::string> reason;  // the marker's, of every row of nlos.csv
     for (const auto& f : blocked.value()) is_blocked.insert({TowKey(std::atof(f[1].c_str())), f[2]});
     for (const auto& f : marks.value()) {
-      if (f[3] == "nlos") is_marked.insert({TowKey(std::atof(f[1].c_str())), f[2]});
+      const std::pair<int64_t, std::string> key{TowKey(std::atof(f[1].c_str())), f[2]};
+      if (f[3] == "nlos") is_marked.insert(key);
+      if (f.size() > 4) reason[key] = f[4];
     }
     std::set<std::pair<int64_t, std::string>> all = is_blocked;
     all.insert(is_marked.begin(), is_marked.end());
@@ -486,6 +498,13 @@ class SceneRun {
         }
       }
       if (m && !b) ++sum_->false_marks_by_signal[sig != signal.end() ? sig->second.state : "not in signals.csv"];
+      if (b && !m) {
+        const auto r = reason.find(key);
+        const char* seen = bus == nullptr ? "its bus not in objects.csv"
+                           : bus->visible_points >= o_.min_visible_points ? "bus visible" : "bus hidden";
+        ++sum_->missed_by_reason[(r == reason.end() ? std::string("no row in nlos.csv (epoch not marked)")
+                                                    : ReasonKey(r->second)) + " [" + seen + "]"];
+      }
       std::vector<int> cats = {0};
       if (bus != nullptr) {
         const bool rig_moving = scene.Rig(tow - start_tow_s).speed_mps > kMovingSpeed_mps;
@@ -678,6 +697,11 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
     for (const auto& [state, n] : s.false_marks_by_signal) out += Fmt(" %s %d", state.c_str(), n);
     out += "\n";
   }
+  if (!s.missed_by_reason.empty()) {
+    out += "missed (blocked, not marked) by the marker's reason (solve/nlos.csv, numbers as N) [the bus in the "
+           "epoch's scan]:\n";
+    for (const auto& [n, reason] : ByCount(s.missed_by_reason)) out += Fmt("  %6d  %s\n", n, reason.c_str());
+  }
   out += Fmt("\nBus detection per scan (buses with >= %d visible points; detected: a bus detection on it)\n",
              o.min_visible_points);
   out += Fmt("%-16s %7s %7s  %-22s\n", "distance", "buses", "found", "rate [95% Wilson]");
@@ -695,10 +719,9 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
   }
   out += Fmt("false buses: %d in %d scans\n", s.false_buses, s.scans);
   for (const auto& [evidence, n] : s.false_bus_evidence) out += Fmt("  %6d  %s\n", n, evidence.c_str());
-  std::vector<std::pair<int, std::string>> reasons;
+  const std::vector<std::pair<int, std::string>> reasons = ByCount(s.miss_reasons);
   int missed = 0;
-  for (const auto& [reason, n] : s.miss_reasons) reasons.push_back({n, reason}), missed += n;
-  std::sort(reasons.begin(), reasons.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+  for (const auto& [n, reason] : reasons) missed += n;
   out += Fmt("buses within 8 m missed: %d bus-scans, by the reason for the cluster on the bus (scenes/*/misses.csv)\n", missed);
   for (const auto& [n, reason] : reasons) out += Fmt("  %6d  %s\n", n, reason.c_str());
   out += "\n";
@@ -743,6 +766,7 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
   }
   j["nlos_blocked_unattributed"] = s.blocked_unattributed;
   j["nlos_false_marks_by_signal"] = s.false_marks_by_signal;
+  j["nlos_missed_by_reason"] = s.missed_by_reason;
   nlohmann::ordered_json detection = {{"min_visible_points", o.min_visible_points},
                                       {"scans", s.scans},
                                       {"false_buses", s.false_buses},

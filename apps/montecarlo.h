@@ -110,6 +110,10 @@ struct MonteCarloSummary {
   // nlos_building, nlos_vehicle, ...): a mark on a signal a building blocks
   // is false for the bus's precision but right for the position fix.
   std::map<std::string, int> false_marks_by_signal;
+  // The missed ones (blocked, not marked) by the marker's reason in
+  // nlos.csv (numbers as N) and whether their bus had min_visible_points
+  // returns in the epoch's scan: "clear of the buses [bus hidden]", ...
+  std::map<std::string, int> missed_by_reason;
   int scans_not_removed = 0;             // scans that could not be deleted after scoring
   // Why the buses within 8 m (with >= min_visible_points) were missed: the
   // detector's reason for the cluster that holds most of the bus (numbers as

@@ -114,6 +114,9 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     EXPECT_EQ(total({15, 16}, field), owned);      // the bus visible in the epoch's scan or hidden
     EXPECT_EQ(total({18, 19}, field), all.*field);  // the scene's receiver: every satellite-epoch
   }
+  int missed = 0;
+  for (const auto& [reason, n] : s->missed_by_reason) missed += n;
+  EXPECT_EQ(missed, all.false_negative);  // every miss has its reason
   EXPECT_EQ(s->categories[18].name, "C/N0 fade < 2.5 dB");
   EXPECT_EQ(s->categories[19].name, "C/N0 fade >= 2.5 dB");
   EXPECT_EQ(s->categories[12].name, "LiDAR tripod");
