@@ -73,15 +73,17 @@ std::vector<std::pair<int, std::string>> ByCount(const std::map<std::string, int
   return out;
 }
 
-// A reason with its numbers as N ("length N m < N with one end cut"): the
-// key under which misses are counted.
+// A reason with its numbers as N ("length N m < N with one end cut"; a
+// digit that ends a word, as in C/N0, stays): the key under which misses
+// are counted.
 std::string ReasonKey(const std::string& reason) {
   std::string key;
   for (size_t i = 0; i < reason.size();) {
     const bool sign = (reason[i] == '-' || reason[i] == '+') && i + 1 < reason.size() &&
                       std::isdigit(static_cast<unsigned char>(reason[i + 1])) &&
                       (i == 0 || reason[i - 1] == ' ');
-    if (std::isdigit(static_cast<unsigned char>(reason[i])) || sign) {
+    const bool in_word = i > 0 && std::isalpha(static_cast<unsigned char>(reason[i - 1]));  // "C/N0" stays
+    if ((std::isdigit(static_cast<unsigned char>(reason[i])) && !in_word) || sign) {
       key += 'N';
       ++i;
       while (i < reason.size() && (std::isdigit(static_cast<unsigned char>(reason[i])) || reason[i] == '.')) ++i;
