@@ -201,6 +201,9 @@ class LidarNlosMarker {
   Result<std::vector<perception::Box3>> ScanBoxesAt(size_t scan, GpsTime t, const perception::RigAttitude& fallback,
                                                     bool possible);
   const perception::Points* ScanPoints(size_t scan_index);  // deskewed when it was, cached around the epoch
+  // The C/N0 of the set's satellites with current geometry into the possible
+  // buses' profile, once per epoch (Observe or MarkObserved, whichever is first).
+  void Profile(const MeasurementSet& set);
 
   LidarNlosOptions options_;
   perception::BusDetector detector_;
@@ -221,7 +224,6 @@ class LidarNlosMarker {
   LidarEpochReport last_;
   std::vector<std::string> warnings_;
   int epochs_without_heading_ = 0;
-  void Profile(const MeasurementSet& set);
   int possible_marks_ = 0;
   std::optional<GpsTime> profiled_until_;  // the last epoch whose C/N0 is in cn0_profile_
   // Motion: ENU at the first known position; one sample per observed epoch.

@@ -21,16 +21,13 @@ Eigen::Matrix2d CentreCovariance(const BusMeasurement& m, double sigma_m) {
 
 RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m, const std::optional<AxisBox>& ego) {
   RayEvidence e;
+  const std::vector<Eigen::Vector3d> corners = box.Corners();
   if (ego && !ego->Contains(Eigen::Vector3f::Zero())) {  // a footprint around the sensor hides nothing it can tell
-    std::vector<Eigen::Vector3d> probes = box.Corners();
-    probes.push_back(box.center_m);
-    for (const Eigen::Vector3d& p : probes) {
-      ++e.probes;
-      e.shadowed += ego->SegmentCrosses(p);
-    }
+    e.probes = static_cast<int>(corners.size()) + 1;     // the corners and the centre
+    e.shadowed = ego->SegmentCrosses(box.center_m);
+    for (const Eigen::Vector3d& c : corners) e.shadowed += ego->SegmentCrosses(c);
   }
   // Only rays within the box's azimuth interval can enter it.
-  const std::vector<Eigen::Vector3d> corners = box.Corners();
   const double az_c = std::atan2(box.center_m.y(), box.center_m.x());
   double lo = 0.0, hi = 0.0;
   for (const Eigen::Vector3d& c : corners) {

@@ -170,13 +170,13 @@ def cn0_rule(sats, rows, drop_db, drop_sigmas, quantile=0.9, band_deg=5.0, sprea
             merged = collections.Counter()
             for k in range(lo, hi + 1):
                 merged.update(hist[k])
+            cumulative = []  # (bin, values up to it), the bins in order
+            for k in sorted(merged):
+                cumulative.append((k, merged[k] + (cumulative[-1][1] if cumulative else 0)))
+
             def q(fraction):
-                seen = 0
-                for k in sorted(merged):
-                    seen += merged[k]
-                    if seen >= fraction * n:
-                        return (k + 0.5) * 0.25
-                return (max(merged) + 0.5) * 0.25
+                k = next((k for k, c in cumulative if c >= fraction * n), cumulative[-1][0])
+                return (k + 0.5) * 0.25
             spread = (q(0.9) - q(0.75)) / (1.2816 - 0.6745)
             drop = max(drop_db, drop_sigmas * spread)
             drops.append(drop)
