@@ -95,7 +95,7 @@ Status LidarMarks::Mark(MeasurementSet* set, InputFaults* faults) {
     auto detections = marker_->Detections(static_cast<size_t>(seen.scan));  // cached by Mark
     if (!detections.ok()) return detections.status();
     const std::string& path = marker_->scans()[seen.scan].path;
-    sky_->Write(seen, path.substr(path.find_last_of('/') + 1), *detections.value());
+    sky_->Write(seen, path.substr(path.find_last_of('/') + 1), *detections.value(), marker_->antenna_in_lidar_m());
   }
   for (const LosMark& m : marks_) {
     if (m.state == LosState::kNlos) ++applied_;

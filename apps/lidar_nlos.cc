@@ -14,7 +14,6 @@
 
 namespace skygraph {
 namespace {
-constexpr int kBackwardTrackId = 1000000;  // added to the ids of the backward pass's tracks
 
 std::string Trim(const std::string& s) {
   const size_t b = s.find_first_not_of(" \t\r");

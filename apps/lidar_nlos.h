@@ -95,6 +95,9 @@ std::optional<Eigen::Vector3d> DopplerVelocity(const MeasurementSet& set, const 
 // {position, DopplerVelocity}: what the call sites hand to Mark.
 RigMotion MotionFromSet(const MeasurementSet& set, const Eigen::Vector3d& position_ecef_m);
 
+// Added to the ids of the backward pass's tracks (LidarEpochReport::track_ids).
+inline constexpr int kBackwardTrackId = 1000000;
+
 // What the last Mark() saw (for skyplots and reports).
 struct LidarEpochReport {
   GpsTime time;
@@ -104,7 +107,7 @@ struct LidarEpochReport {
   std::string heading_source;                  // "pose.csv", "course", "held course", "static"
   std::vector<perception::Box3> buses_enu;     // extended buses at the epoch's time, antenna ENU
   std::vector<perception::Box3> possible_enu;  // possible buses of the epoch's scan (bus_classifier.h), antenna ENU
-  std::vector<int> track_ids;                  // per bus when tracking (>= 1000000: a track of the backward pass)
+  std::vector<int> track_ids;                  // per bus when tracking (>= kBackwardTrackId: a track of the backward pass)
   std::vector<perception::SkyplotEdge> edges;  // their top edges in the skyplot
   std::vector<perception::SatDirection> sats;
   std::vector<LineOfSight> los;                // per sats entry

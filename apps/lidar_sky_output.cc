@@ -33,6 +33,7 @@ Result<std::unique_ptr<LidarSkyOutput>> LidarSkyOutput::Open(const std::string& 
       {&out->sky_, "/skyplot.csv", "gps_week,gps_tow_s,scan,sat,azimuth_deg,elevation_deg,cn0_dbhz,state\n"},
       {&out->edges_, "/bus_edges.csv", "gps_week,gps_tow_s,scan,bus,azimuth_deg,elevation_deg\n"},
       {&out->boxes_, "/boxes.csv", kBoxesCsvHeader},
+      {&out->epoch_buses_, "/epoch_buses.csv", kEpochBusesCsvHeader},
   };
   for (const auto& f : files) {
     auto file = OutputFile::Open(dir + f.name);
@@ -44,7 +45,7 @@ Result<std::unique_ptr<LidarSkyOutput>> LidarSkyOutput::Open(const std::string& 
 }
 
 void LidarSkyOutput::Write(const LidarEpochReport& e, const std::string& scan,
-                           const perception::DetectionResult& detections) {
+                           const perception::DetectionResult& detections, const Eigen::Vector3d& antenna_in_lidar_m) {
   const int week = e.time.week();
   const double tow = e.time.tow_s();
   for (size_t i = 0; i < e.sats.size(); ++i) {
@@ -61,10 +62,25 @@ void LidarSkyOutput::Write(const LidarEpochReport& e, const std::string& scan,
     }
   }
   if (scans_written_.insert(scan).second) WriteBoxRows(boxes_->get(), scan, detections);
+  const Eigen::Matrix3d R_enu_lidar = perception::RotationEnuFromLidar(e.attitude);
+  const auto row = [&](const perception::Box3& enu, const char* kind, int track) {
+    const perception::OrientedBox b = perception::BoxFromEnu(enu, antenna_in_lidar_m, R_enu_lidar);
+    std::fprintf(epoch_buses_->get(), "%d,%.3f,%s,%s,%d,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f\n", week, tow, scan.c_str(), kind,
+                 track, b.center_m.x(), b.center_m.y(), b.center_m.z(), b.yaw_rad, b.length_m, b.width_m, b.height_m);
+  };
+  for (size_t b = 0; b < e.buses_enu.size(); ++b) {
+    if (b >= e.track_ids.size()) {
+      row(e.buses_enu[b], "scan", -1);
+    } else {
+      const int id = e.track_ids[b];
+      row(e.buses_enu[b], id >= kBackwardTrackId ? "backward" : "tracked", id >= kBackwardTrackId ? id - kBackwardTrackId : id);
+    }
+  }
+  for (const perception::Box3& p : e.possible_enu) row(p, "possible", -1);
 }
 
 Status LidarSkyOutput::Close() {
-  for (auto* f : {&sky_, &edges_, &boxes_}) {
+  for (auto* f : {&sky_, &edges_, &boxes_, &epoch_buses_}) {
     const Status st = (*f)->Close();
     if (!st.ok()) return st;
   }

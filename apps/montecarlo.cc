@@ -373,6 +373,8 @@ class SceneRun {
     const GpsTime start(s.start_gps_week, s.start_gps_tow_s);
     Status st = ScoreNlos(log_dir, c.out_dir + "/nlos.csv", scene, s.start_gps_tow_s);
     if (!st.ok()) return st;
+    st = ScoreEpochBuses(c.out_dir, objects.value(), scene, start, &r);
+    if (!st.ok()) return st;
     auto marker = LidarNlosMarker::Open(paths.value(), [&] {
       LidarNlosOptions lo = o_.solve.lidar;
       lo.method = o_.nlos_method;
@@ -528,6 +530,80 @@ class SceneRun {
     return Status::Ok();
   }
 
+  // The buses the NLOS decision held at each served epoch (solve/skyplot.csv
+  // gives the epochs and their scans, solve/epoch_buses.csv the boxes) against
+  // the truth of the epoch's scan.
+  Status ScoreEpochBuses(const std::string& solve_dir, const std::map<std::string, ScanTruth>& objects,
+                         const sim::Scene& scene, const GpsTime& start, SceneResult* r) {
+    auto sky = ReadRows(solve_dir + "/skyplot.csv", 3);
+    if (!sky.ok()) return sky.status();
+    auto rows = ReadRows(solve_dir + "/epoch_buses.csv", 12);
+    if (!rows.ok()) return rows.status();
+    std::map<int64_t, std::string> served;  // epoch -> its scan
+    for (const auto& f : sky.value()) served.emplace(TowKey(std::strtod(f[1].c_str(), nullptr)), f[2]);
+    struct Held {
+      Eigen::Vector2d centre;  // LiDAR frame of the epoch's scan
+      double distance_m;       // from the sensor to its footprint
+    };
+    std::map<int64_t, std::vector<Held>> held;  // epoch -> its buses
+    for (const auto& f : rows.value()) {
+      if (f[3] == "possible") continue;
+      double v[6];
+      for (int k = 0; k < 6; ++k) v[k] = std::strtod(f[5 + (k < 2 ? k : k + 1)].c_str(), nullptr);  // cx cy yaw l w h
+      const Eigen::Vector2d c(v[0], v[1]);
+      if (!c.allFinite() || !std::isfinite(v[2]) || !std::isfinite(v[3]) || !std::isfinite(v[4])) {
+        return Status::Error(solve_dir + "/epoch_buses.csv: a non-finite box at " + f[1]);
+      }
+      const double a = std::abs(std::cos(v[2]) * c.x() + std::sin(v[2]) * c.y());
+      const double l = std::abs(-std::sin(v[2]) * c.x() + std::cos(v[2]) * c.y());
+      held[TowKey(std::strtod(f[1].c_str(), nullptr))].push_back(
+          Held{c, std::hypot(std::max(0.0, a - 0.5 * v[3]), std::max(0.0, l - 0.5 * v[4]))});
+    }
+    const std::vector<TruthVehicle> none;
+    for (const auto& [key, scan] : served) {
+      ++sum_->served_epochs;
+      const auto it = objects.find(scan);
+      const std::vector<TruthVehicle>& truth = it == objects.end() ? none : it->second.vehicles;
+      const auto h = held.find(key);
+      const std::vector<Held> empty;
+      const std::vector<Held>& boxes = h == held.end() ? empty : h->second;
+      const auto on = [&](const Held& b, const TruthVehicle& v) {
+        return (b.centre - v.center).norm() < o_.match_distance_m || v.Contains(b.centre, o_.match_margin_m);
+      };
+      for (const Held& b : boxes) {
+        bool real = false;
+        for (const TruthVehicle& v : truth) real = real || (v.kind == "bus" && on(b, v));
+        const bool near = b.distance_m < 8.0;
+        ++sum_->epoch_buses;
+        sum_->epoch_buses_within_8m += near;
+        sum_->epoch_false_buses += !real;
+        sum_->epoch_false_buses_within_8m += !real && near;
+      }
+      const double tow = key / 1000.0;
+      const bool rig_moving = scene.Rig(tow - start.tow_s()).speed_mps > kMovingSpeed_mps;  // as ScoreNlos
+      for (const TruthVehicle& v : truth) {
+        if (v.kind != "bus" || !(v.distance_m < 8.0)) continue;
+        bool found = false;
+        for (const Held& b : boxes) found = found || on(b, v);
+        if (v.visible_points < o_.min_visible_points) {
+          sum_->epoch_hidden_within_8m.successes += found;
+          ++sum_->epoch_hidden_within_8m.trials;
+          continue;
+        }
+        ++r->epoch_bus_checks;
+        r->epoch_bus_held += found;
+        sum_->epoch_within_8m.successes += found;
+        ++sum_->epoch_within_8m.trials;
+        for (int cat : CategoriesOf(v, rig_moving, o_.occluded_min_fraction, mount_, o_.min_visible_points)) {
+          if (cat >= 1 && cat <= 3) continue;  // distance
+          sum_->epoch_by_category[cat].detected.successes += found;
+          ++sum_->epoch_by_category[cat].detected.trials;
+        }
+      }
+    }
+    return Status::Ok();
+  }
+
   bool Matches(const perception::Detection& d, const TruthVehicle& v) const {
     return (d.extended.center_m.head<2>() - v.center).norm() < o_.match_distance_m ||
            v.Contains(d.box.center_m.head<2>(), o_.match_margin_m);
@@ -641,6 +717,7 @@ Result<MonteCarloSummary> RunMonteCarlo(const MonteCarloOptions& options, std::F
     sum.by_distance.push_back(DetectionBin{Fmt("%g-%g m", options.distance_bins_m[k], options.distance_bins_m[k + 1]), {}});
   }
   for (const char* name : kCategories) sum.by_category.push_back(DetectionBin{name, {}});
+  sum.epoch_by_category = sum.by_category;
   sum.modes = options.modes;
   sum.mode_epochs.assign(options.modes.size(), 0);
   SceneRun run(options, &sum);
@@ -720,6 +797,18 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
                Cell(b.detected).c_str());
   }
   out += Fmt("false buses: %d in %d scans\n", s.false_buses, s.scans);
+  out += Fmt("\nBus detection at the GNSS epochs as the NLOS decision holds them (tracked, backward and the scan's own "
+             "buses of solve/epoch_buses.csv; %d epochs served)\n", s.served_epochs);
+  out += Fmt("%-16s %7s %7s  %-22s\n", "within 8 m", "buses", "held", "rate [95% Wilson]");
+  for (const DetectionBin& b : s.epoch_by_category) {
+    if (b.detected.trials == 0) continue;
+    out += Fmt("%-16s %7d %7d  %-22s\n", b.name.c_str(), b.detected.trials, b.detected.successes,
+               Cell(b.detected).c_str());
+  }
+  out += Fmt("%-16s %7d %7d  %-22s  (fewer than %d visible points)\n", "hidden", s.epoch_hidden_within_8m.trials,
+             s.epoch_hidden_within_8m.successes, Cell(s.epoch_hidden_within_8m).c_str(), o.min_visible_points);
+  out += Fmt("held buses on no true bus: %d of %d (within 8 m of the sensor: %d of %d)\n", s.epoch_false_buses,
+             s.epoch_buses, s.epoch_false_buses_within_8m, s.epoch_buses_within_8m);
   for (const auto& [evidence, n] : s.false_bus_evidence) out += Fmt("  %6d  %s\n", n, evidence.c_str());
   const std::vector<std::pair<int, std::string>> reasons = ByCount(s.miss_reasons);
   int missed = 0;
@@ -786,6 +875,18 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
   detection["within_8m_missed_by_reason"] = s.miss_reasons;
   detection["false_buses_by_evidence"] = s.false_bus_evidence;
   j["detection"] = detection;
+  nlohmann::ordered_json held = {{"served_epochs", s.served_epochs},
+                                 {"within_8m", JsonProportion(s.epoch_within_8m)},
+                                 {"hidden_within_8m", JsonProportion(s.epoch_hidden_within_8m)},
+                                 {"held_buses", s.epoch_buses},
+                                 {"held_false_buses", s.epoch_false_buses},
+                                 {"held_buses_within_8m", s.epoch_buses_within_8m},
+                                 {"held_false_buses_within_8m", s.epoch_false_buses_within_8m}};
+  nlohmann::ordered_json& held_by_category = held["within_8m_by_category"] = nlohmann::ordered_json::object();
+  for (const DetectionBin& b : s.epoch_by_category) {
+    if (b.detected.trials > 0) held_by_category[b.name] = JsonProportion(b.detected);
+  }
+  j["detection_at_epochs"] = held;
   nlohmann::ordered_json& modes = j["modes"] = nlohmann::ordered_json::object();
   for (size_t k = 0; k < s.modes.size(); ++k) {
     modes[s.modes[k]] = {{"truth_epochs", s.mode_epochs[k]},
@@ -804,7 +905,7 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
              "marked,true_positive",
              f);
   for (const std::string& m : o.modes) std::fprintf(f, ",%s_mean_3d_m", m.c_str());
-  std::fputs(",log_reused,simulate_s,solve_s,detect_s\n", f);
+  std::fputs(",log_reused,simulate_s,solve_s,detect_s,epoch_bus_checks,epoch_bus_held\n", f);
   for (const SceneResult& r : s.scenes) {
     std::fprintf(f, "%llu,%s,%s,%.2f,%.2f,%d,%d,%d,%d,%d,%d,%d,%d", static_cast<unsigned long long>(r.seed),
                  r.name.c_str(), r.rig.c_str(), r.lidar_height_m, r.rig_speed_mps, r.buses, r.scans, r.bus_scans,
@@ -813,7 +914,8 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
       if (std::isfinite(e)) std::fprintf(f, ",%.3f", e);
       else std::fputs(",", f);
     }
-    std::fprintf(f, ",%d,%.3f,%.3f,%.3f\n", r.reused_log ? 1 : 0, r.simulate_s, r.solve_s, r.detect_s);
+    std::fprintf(f, ",%d,%.3f,%.3f,%.3f,%d,%d\n", r.reused_log ? 1 : 0, r.simulate_s, r.solve_s, r.detect_s,
+                 r.epoch_bus_checks, r.epoch_bus_held);
   }
   st = csv.value()->Close();
   if (!st.ok()) return st;

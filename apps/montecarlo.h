@@ -89,6 +89,8 @@ struct SceneResult {
   int bus_scans = 0;       // bus x scan with >= min_visible_points
   int bus_scans_detected = 0;
   int false_buses = 0;
+  int epoch_bus_checks = 0;  // served epoch x bus nearer than 8 m with >= min_visible_points in the epoch's scan
+  int epoch_bus_held = 0;    // ... held by the NLOS decision (solve/epoch_buses.csv)
   int blocked = 0, marked = 0, true_positive = 0;  // satellite-epochs (the solve run's score)
   std::vector<double> mode_mean_3d_m;              // per mode, NaN when no epoch had truth
   double simulate_s = 0.0, solve_s = 0.0, detect_s = 0.0;
@@ -115,6 +117,17 @@ struct MonteCarloSummary {
   // returns in the epoch's scan: "clear of the buses [bus hidden]", ...
   std::map<std::string, int> missed_by_reason;
   int scans_not_removed = 0;             // scans that could not be deleted after scoring
+  // The buses the NLOS decision held at each served epoch (solve/epoch_buses.csv:
+  // tracked, backward and the scan's own, not the possible ones), matched to the
+  // truth of the epoch's scan as the per-scan detections are: what the
+  // tracking adds to the detector.
+  Proportion epoch_within_8m;            // buses nearer than 8 m with >= min_visible_points in the scan, held
+  std::vector<DetectionBin> epoch_by_category;
+  Proportion epoch_hidden_within_8m;     // buses nearer than 8 m with fewer points (hidden), held
+  int served_epochs = 0;                 // epochs a scan served (solve/skyplot.csv)
+  int epoch_buses = 0;                   // held boxes over those epochs ...
+  int epoch_false_buses = 0;             // ... on no true bus
+  int epoch_buses_within_8m = 0, epoch_false_buses_within_8m = 0;  // the same, footprint within 8 m of the sensor
   // Why the buses within 8 m (with >= min_visible_points) were missed: the
   // detector's reason for the cluster that holds most of the bus (numbers as
   // N), counted over the bus-scans; and the evidence of the false buses.

@@ -56,4 +56,19 @@ Box3 BoxToEnu(const OrientedBox& b, const Eigen::Vector3d& antenna_in_lidar_m, c
   return out;
 }
 
+OrientedBox BoxFromEnu(const Box3& b, const Eigen::Vector3d& antenna_in_lidar_m, const Eigen::Matrix3d& R_enu_lidar) {
+  constexpr double kPi = 3.14159265358979323846;
+  OrientedBox out;
+  out.center_m = R_enu_lidar.transpose() * b.center_m + antenna_in_lidar_m;
+  const Eigen::Vector3d u = R_enu_lidar.transpose() * b.axes.col(0);
+  double yaw = std::atan2(u.y(), u.x());
+  if (yaw > 0.5 * kPi) yaw -= kPi;
+  if (yaw <= -0.5 * kPi) yaw += kPi;
+  out.yaw_rad = yaw;
+  out.length_m = 2.0 * b.half_extent_m.x();
+  out.width_m = 2.0 * b.half_extent_m.y();
+  out.height_m = 2.0 * b.half_extent_m.z();
+  return out;
+}
+
 }  // namespace skygraph::perception

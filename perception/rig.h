@@ -36,5 +36,8 @@ struct Box3 {
 
 // T_enu_lidar applied to a box: the box in the antenna's ENU frame.
 Box3 BoxToEnu(const OrientedBox& box_lidar, const Eigen::Vector3d& antenna_in_lidar_m, const Eigen::Matrix3d& R_enu_lidar);
+// Its inverse: a box of the antenna's ENU frame back in the LiDAR frame (the
+// yaw of its length axis projected on the LiDAR's x-y plane).
+OrientedBox BoxFromEnu(const Box3& box_enu, const Eigen::Vector3d& antenna_in_lidar_m, const Eigen::Matrix3d& R_enu_lidar);
 
 }  // namespace skygraph::perception

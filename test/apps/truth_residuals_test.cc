@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -165,3 +166,55 @@ TEST(TruthResiduals, OracleMarksAreTheSimulatedDelays) {
 }
 
 }  // namespace
+
+// scripts/geoid_height.py (docs/factor_graph.md, "What bounds the HK drive")
+// on a grid of known values: a 2 x 2 degree GTX grid whose undulation is
+// 10 lat + lon (metres, degrees), so bilinear interpolation is exact; a
+// solve epoch file and a headerless truth file at three epochs.
+TEST(GeoidHeight, HeightsAboveAGridOfKnownUndulations) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "geoid_height";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string grid = (dir / "plane.gtx").string();
+  {
+    std::ofstream g(grid, std::ios::binary);
+    const auto be = [&](const void* p, size_t n) {
+      const unsigned char* b = static_cast<const unsigned char*>(p);
+      for (size_t i = 0; i < n; ++i) g.put(static_cast<char>(b[n - 1 - i]));
+    };
+    const double header[4] = {20.0, 113.0, 1.0, 1.0};  // lower-left lat, lon, steps (degrees)
+    for (double h : header) be(&h, 8);
+    const int32_t rows = 3, cols = 3;
+    be(&rows, 4);
+    be(&cols, 4);
+    for (int i = 0; i < rows; ++i) {
+      for (int j = 0; j < cols; ++j) {
+        const float n = static_cast<float>(10.0 * (20.0 + i) + (113.0 + j) - 313.0);  // 0 at the corner
+        be(&n, 4);
+      }
+    }
+  }
+  // Latitude 21.5, longitude 114.25: N = 10 * 1.5 + 1.25 = 16.25 m.
+  std::ofstream(dir / "fgo.csv") << "gps_week,gps_tow_s,usable,lat_deg,lon_deg,height_m\n"
+                                 << "2051,100.000,1,21.5,114.25,20.25\n"
+                                 << "2051,101.000,1,21.5,114.25,21.25\n"
+                                 << "2051,102.000,0,21.5,114.25,999\n"  // not usable: left out
+                                 << "2051,500.000,1,21.5,114.25,99\n";  // outside the truth's span
+  std::ofstream(dir / "truth.csv") << "2051,100,21.5,114.25,23.25\n2051,101,21.5,114.25,24.25\n2051,102,21.5,114.25,25.25\n";
+  const std::string script = std::string(SKYGRAPH_SOURCE_DIR) + "/scripts/geoid_height.py";
+  const std::string log = (dir / "out.txt").string();
+  ASSERT_EQ(Shell("python3 " + script + " --grid=" + grid + " --truth=" + (dir / "truth.csv").string() + " " +
+                      (dir / "fgo.csv").string(),
+                  log),
+            0)
+      << skygraph::ReadWholeFile(log);
+  const std::string out = skygraph::ReadWholeFile(log);
+  // The truth: H 7, 8, 9 (median 8); the run over the truth's span: two epochs, H 4 and 5 (median 4.5), each 3 m
+  // below the truth.
+  EXPECT_TRUE(std::regex_search(out, std::regex(R"(truth\.csv +3 +16\.25 +8\.00 +7\.00 +9\.00 *\n)"))) << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex(R"(fgo\.csv +2 +16\.25 +4\.50 +4\.00 +5\.00 +-3\.00\n)"))) << out;
+  // A missing grid stops the script with a message naming it.
+  EXPECT_NE(Shell("python3 " + script + " --grid=" + (dir / "none.gtx").string() + " " + (dir / "fgo.csv").string(), log),
+            0);
+  EXPECT_NE(skygraph::ReadWholeFile(log).find("none.gtx: no geoid grid"), std::string::npos);
+}

@@ -54,6 +54,37 @@ TEST(Rig, BoxToEnuUsesTheAntennaOffset) {
   EXPECT_NEAR(top, 2.4, 1e-12);
 }
 
+TEST(Rig, BoxFromEnuUndoesBoxToEnu) {
+  const Eigen::Vector3d antenna(0.1, -0.2, 0.35);
+  for (double heading_deg : {0.0, 37.0, 135.0, 241.9, 359.0}) {
+    for (double yaw_deg : {-89.0, -20.0, 0.0, 45.0, 90.0}) {
+      OrientedBox b;
+      b.center_m = Eigen::Vector3d(-4.2, 7.3, 0.6);
+      b.yaw_rad = yaw_deg * kDeg;
+      b.length_m = 12.8;
+      b.width_m = 2.5;
+      b.height_m = 4.4;
+      RigAttitude a;
+      a.heading_rad = heading_deg * kDeg;
+      const Eigen::Matrix3d R = RotationEnuFromLidar(a);
+      const OrientedBox back = BoxFromEnu(BoxToEnu(b, antenna, R), antenna, R);
+      EXPECT_TRUE(back.center_m.isApprox(b.center_m, 1e-12)) << heading_deg << " " << yaw_deg;
+      EXPECT_NEAR(back.yaw_rad, b.yaw_rad, 1e-12) << heading_deg << " " << yaw_deg;  // in (-90, 90] deg
+      EXPECT_NEAR(back.length_m, 12.8, 1e-12);
+      EXPECT_NEAR(back.width_m, 2.5, 1e-12);
+      EXPECT_NEAR(back.height_m, 4.4, 1e-12);
+    }
+  }
+  // A box whose length axis points backwards comes back with the yaw folded into (-90, 90] deg.
+  Box3 e;
+  e.axes.col(0) = -Eigen::Vector3d::UnitY();  // south
+  e.axes.col(1) = Eigen::Vector3d::UnitX();
+  e.half_extent_m = Eigen::Vector3d(6.4, 1.25, 2.2);
+  RigAttitude north;
+  const OrientedBox folded = BoxFromEnu(e, Eigen::Vector3d::Zero(), RotationEnuFromLidar(north));
+  EXPECT_NEAR(folded.yaw_rad, 0.0, 1e-12);  // along the LiDAR's x axis, facing north
+}
+
 TEST(Rig, RayBoxIntersection) {
   Box3 b;
   b.center_m = Eigen::Vector3d(0, 5, 0);

@@ -136,6 +136,31 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_EQ(found, scene_found);
   EXPECT_EQ(false_buses, s->false_buses);
   EXPECT_EQ(s->by_category[0].detected.trials, s->within_8m.trials);
+  // The buses the NLOS decision held at the epochs: the scenes add up, every
+  // served epoch is scored, and the mount categories partition "all".
+  int checks = 0, held = 0;
+  for (const SceneResult& r : s->scenes) checks += r.epoch_bus_checks, held += r.epoch_bus_held;
+  EXPECT_GT(checks, 0);
+  EXPECT_EQ(checks, s->epoch_within_8m.trials);
+  EXPECT_EQ(held, s->epoch_within_8m.successes);
+  EXPECT_EQ(s->epoch_by_category[0].detected.trials, s->epoch_within_8m.trials);
+  EXPECT_EQ(s->epoch_by_category[12].detected.trials + s->epoch_by_category[13].detected.trials +
+                s->epoch_by_category[14].detected.trials,
+            s->epoch_within_8m.trials);
+  EXPECT_EQ(s->served_epochs, s->lidar_epochs);
+  EXPECT_LE(s->epoch_false_buses, s->epoch_buses);
+  EXPECT_LE(s->epoch_false_buses_within_8m, s->epoch_buses_within_8m);
+  EXPECT_LE(s->epoch_buses_within_8m, s->epoch_buses);
+  for (const char* seed : {"0004", "0005", "0006"}) {
+    const auto rows = ReadCsv(o.out_dir + "/scenes/seed_" + seed + "/solve/epoch_buses.csv");
+    ASSERT_FALSE(rows.empty());
+    ASSERT_EQ(rows[0].size(), 12u);
+    EXPECT_EQ(rows[0][3], "kind");
+    for (size_t i = 1; i < rows.size(); ++i) {
+      const std::string& kind = rows[i][3];
+      EXPECT_TRUE(kind == "tracked" || kind == "backward" || kind == "possible") << kind;  // tracking is on
+    }
+  }
   // Every miss within 8 m is counted under a reason, and every miss and
   // false bus is a row of its scene's misses.csv.
   int missed_8m = 0;
@@ -184,6 +209,8 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_TRUE(json.at("nlos_categories").contains("end-on"));
   EXPECT_EQ(json.at("detection").at("by_distance").size(), o.distance_bins_m.size() - 1);
   EXPECT_EQ(json.at("detection").at("within_8m").at("trials").get<int>(), s->within_8m.trials);
+  EXPECT_EQ(json.at("detection_at_epochs").at("within_8m").at("trials").get<int>(), s->epoch_within_8m.trials);
+  EXPECT_EQ(json.at("detection_at_epochs").at("held_false_buses").get<int>(), s->epoch_false_buses);
   EXPECT_TRUE(json.at("modes").contains("wls_esf_ne"));
   const auto rows = ReadCsv(o.out_dir + "/montecarlo.csv");
   ASSERT_EQ(rows.size(), 4u);
@@ -193,6 +220,9 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   int blocked = 0;
   for (size_t i = 1; i < rows.size(); ++i) blocked += std::stoi(rows[i][10]);
   EXPECT_EQ(blocked, s->nlos_blocked);
+  ASSERT_GE(rows[0].size(), 2u);
+  EXPECT_EQ(rows[0][rows[0].size() - 2], "epoch_bus_checks");
+  EXPECT_EQ(rows[0].back(), "epoch_bus_held");
   const std::string table = ReadWholeFile(o.out_dir + "/table.txt");
   EXPECT_NE(table.find("precision [95% Wilson]"), std::string::npos);
   EXPECT_NE(table.find("within 8 m"), std::string::npos);
