@@ -49,7 +49,7 @@ struct LidarNlosOptions {
   // also tracked backwards from the scans up to this long after it (those
   // whose motion is observed: the caller observes epochs this far ahead).
   // 0: the scans up to the epoch only, as a real-time receiver has them.
-  double track_lag_s = 3.0;
+  double track_lag_s = 6.0;
   int track_lag_min_detections = 3;  // a track of the backward pass counts once detected in this many scans
   std::string Validate() const;  // "" when valid
 };

@@ -373,8 +373,6 @@ class SceneRun {
     const GpsTime start(s.start_gps_week, s.start_gps_tow_s);
     Status st = ScoreNlos(log_dir, c.out_dir + "/nlos.csv", scene, s.start_gps_tow_s);
     if (!st.ok()) return st;
-    st = ScoreEpochBuses(c.out_dir, objects.value(), scene, start, &r);
-    if (!st.ok()) return st;
     auto marker = LidarNlosMarker::Open(paths.value(), [&] {
       LidarNlosOptions lo = o_.solve.lidar;
       lo.method = o_.nlos_method;
@@ -393,10 +391,13 @@ class SceneRun {
       const std::vector<TruthVehicle> none;
       const bool rig_moving = scene.Rig(scans[i].time - start).speed_mps > kMovingSpeed_mps;
       ScoreDetections(*det.value(), it == objects->end() ? none : it->second.vehicles, rig_moving, scan_name,
-                      misses.value()->get(), &r);
+                      it == objects->end() ? 0.0 : it->second.tow_s, misses.value()->get(), &r);
       ++r.scans;
     }
     if (Status closed = misses.value()->Close(); !closed.ok()) return closed;
+    st = ScoreEpochBuses(c.out_dir, objects.value(), scene, start, &r);
+    if (!st.ok()) return st;
+    detected_at_.clear();
     r.detect_s = Seconds(t0, Clock::now());
     sum_->scans += r.scans;
     sum_->false_buses += r.false_buses;
@@ -592,6 +593,7 @@ class SceneRun {
         }
         ++r->epoch_bus_checks;
         r->epoch_bus_held += found;
+        if (!found) ++sum_->epoch_missed_by_history[DetectionHistory(v.id, tow) + " [" + kCategories[kMountCategory + mount_] + "]"];
         sum_->epoch_within_8m.successes += found;
         ++sum_->epoch_within_8m.trials;
         for (int cat : CategoriesOf(v, rig_moving, o_.occluded_min_fraction, mount_, o_.min_visible_points)) {
@@ -602,6 +604,22 @@ class SceneRun {
       }
     }
     return Status::Ok();
+  }
+
+  // When the scans of the scene detected bus `id` as a bus, seen from epoch tow_s.
+  std::string DetectionHistory(int id, double tow_s) const {
+    const auto it = detected_at_.find(id);
+    if (it == detected_at_.end() || it->second.empty()) return "never detected as a bus in the scene";
+    bool before = false, after = false;
+    double first_after = 1e300;
+    for (double t : it->second) {
+      before = before || t < tow_s;
+      if (t > tow_s) after = true, first_after = std::min(first_after, t);
+    }
+    if (before && after) return "detected before and after the epoch";
+    if (before) return "detected only before the epoch";
+    return first_after - tow_s > o_.solve.lidar.track_lag_s ? "detected only later than the lag after the epoch"
+                                                            : "detected only within the lag after the epoch";
   }
 
   bool Matches(const perception::Detection& d, const TruthVehicle& v) const {
@@ -642,11 +660,12 @@ class SceneRun {
   }
 
   void ScoreDetections(const perception::DetectionResult& det, const std::vector<TruthVehicle>& truth, bool rig_moving,
-                       const std::string& scan, std::FILE* misses, SceneResult* r) {
+                       const std::string& scan, double tow_s, std::FILE* misses, SceneResult* r) {
     for (const TruthVehicle& v : truth) {
       if (v.kind != "bus" || v.visible_points < o_.min_visible_points) continue;
       bool found = false;
       for (const perception::Detection& d : det.detections) found = found || (d.bus && Matches(d, v));
+      if (found) detected_at_[v.id].push_back(tow_s);
       ++r->bus_scans;
       r->bus_scans_detected += found;
       if (!found) {
@@ -688,6 +707,7 @@ class SceneRun {
   const MonteCarloOptions& o_;
   MonteCarloSummary* sum_;
   std::map<int64_t, const ScanTruth*> by_time_;
+  std::map<int, std::vector<double>> detected_at_;  // bus id -> the times of the scans that detected it (this scene)
   Mount mount_ = kTripod;  // of the scene being scored
   int fade_category_ = kFadeCategory;  // ... and its receiver's C/N0 fading
   std::vector<double> mode_sum_, mode_sq_;
@@ -809,6 +829,8 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
              s.epoch_hidden_within_8m.successes, Cell(s.epoch_hidden_within_8m).c_str(), o.min_visible_points);
   out += Fmt("held buses on no true bus: %d of %d (within 8 m of the sensor: %d of %d)\n", s.epoch_false_buses,
              s.epoch_buses, s.epoch_false_buses_within_8m, s.epoch_buses_within_8m);
+  out += "buses within 8 m not held, by when the scene's scans detected them [the LiDAR]:\n";
+  for (const auto& [n, why] : ByCount(s.epoch_missed_by_history)) out += Fmt("  %6d  %s\n", n, why.c_str());
   for (const auto& [evidence, n] : s.false_bus_evidence) out += Fmt("  %6d  %s\n", n, evidence.c_str());
   const std::vector<std::pair<int, std::string>> reasons = ByCount(s.miss_reasons);
   int missed = 0;
@@ -881,7 +903,8 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
                                  {"held_buses", s.epoch_buses},
                                  {"held_false_buses", s.epoch_false_buses},
                                  {"held_buses_within_8m", s.epoch_buses_within_8m},
-                                 {"held_false_buses_within_8m", s.epoch_false_buses_within_8m}};
+                                 {"held_false_buses_within_8m", s.epoch_false_buses_within_8m},
+                                 {"within_8m_missed_by_history", s.epoch_missed_by_history}};
   nlohmann::ordered_json& held_by_category = held["within_8m_by_category"] = nlohmann::ordered_json::object();
   for (const DetectionBin& b : s.epoch_by_category) {
     if (b.detected.trials > 0) held_by_category[b.name] = JsonProportion(b.detected);

@@ -128,6 +128,11 @@ struct MonteCarloSummary {
   int epoch_buses = 0;                   // held boxes over those epochs ...
   int epoch_false_buses = 0;             // ... on no true bus
   int epoch_buses_within_8m = 0, epoch_false_buses_within_8m = 0;  // the same, footprint within 8 m of the sensor
+  // The buses within 8 m (>= min_visible_points) not held, by when the
+  // scene's scans detected them as a bus ("never detected as a bus in the
+  // scene", "detected only later than the lag after the epoch", ...) and
+  // where the LiDAR is ("... [LiDAR bumper]").
+  std::map<std::string, int> epoch_missed_by_history;
   // Why the buses within 8 m (with >= min_visible_points) were missed: the
   // detector's reason for the cluster that holds most of the bus (numbers as
   // N), counted over the bus-scans; and the evidence of the false buses.

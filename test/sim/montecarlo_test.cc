@@ -151,6 +151,12 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_LE(s->epoch_false_buses, s->epoch_buses);
   EXPECT_LE(s->epoch_false_buses_within_8m, s->epoch_buses_within_8m);
   EXPECT_LE(s->epoch_buses_within_8m, s->epoch_buses);
+  int not_held = 0;
+  for (const auto& [why, n] : s->epoch_missed_by_history) {
+    EXPECT_NE(why.find(" [LiDAR "), std::string::npos) << why;
+    not_held += n;
+  }
+  EXPECT_EQ(not_held, s->epoch_within_8m.trials - s->epoch_within_8m.successes);  // every bus not held has its history
   for (const char* seed : {"0004", "0005", "0006"}) {
     const auto rows = ReadCsv(o.out_dir + "/scenes/seed_" + seed + "/solve/epoch_buses.csv");
     ASSERT_FALSE(rows.empty());
