@@ -502,7 +502,13 @@ class SceneRun {
           }
         }
       }
-      if (m && !b) ++sum_->false_marks_by_signal[sig != signal.end() ? sig->second.state : "not in signals.csv"];
+      if (m && !b) {
+        const std::string state = sig != signal.end() ? sig->second.state : "not in signals.csv";
+        ++sum_->false_marks_by_signal[state];
+        const auto r = reason.find(key);
+        ++sum_->false_marks_by_reason[(r == reason.end() ? std::string("no row in nlos.csv") : ReasonKey(r->second)) +
+                                      " [" + state + "]"];
+      }
       if (b && !m) {
         const auto r = reason.find(key);
         const char* seen = bus == nullptr ? "its bus not in objects.csv"
@@ -796,6 +802,11 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
     for (const auto& [state, n] : s.false_marks_by_signal) out += Fmt(" %s %d", state.c_str(), n);
     out += "\n";
   }
+  if (!s.false_marks_by_reason.empty()) {
+    out += "false marks (marked, not blocked) by the marker's reason (solve/nlos.csv, numbers as N) [the signal's "
+           "truth]:\n";
+    for (const auto& [n, reason] : ByCount(s.false_marks_by_reason)) out += Fmt("  %6d  %s\n", n, reason.c_str());
+  }
   if (!s.missed_by_reason.empty()) {
     out += "missed (blocked, not marked) by the marker's reason (solve/nlos.csv, numbers as N) [the bus in the "
            "epoch's scan]:\n";
@@ -879,6 +890,7 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
   }
   j["nlos_blocked_unattributed"] = s.blocked_unattributed;
   j["nlos_false_marks_by_signal"] = s.false_marks_by_signal;
+  j["nlos_false_marks_by_reason"] = s.false_marks_by_reason;
   j["nlos_missed_by_reason"] = s.missed_by_reason;
   nlohmann::ordered_json detection = {{"min_visible_points", o.min_visible_points},
                                       {"scans", s.scans},

@@ -112,6 +112,9 @@ struct MonteCarloSummary {
   // nlos_building, nlos_vehicle, ...): a mark on a signal a building blocks
   // is false for the bus's precision but right for the position fix.
   std::map<std::string, int> false_marks_by_signal;
+  // ... and by the marker's reason in nlos.csv (numbers as N), with that
+  // state: "bus N blocks the ray [nlos_building]", ...
+  std::map<std::string, int> false_marks_by_reason;
   // The missed ones (blocked, not marked) by the marker's reason in
   // nlos.csv (numbers as N) and whether their bus had min_visible_points
   // returns in the epoch's scan: "clear of the buses [bus hidden]", ...

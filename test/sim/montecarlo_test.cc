@@ -185,6 +185,12 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     false_marks += n;
   }
   EXPECT_EQ(false_marks, all.false_positive);
+  int false_by_reason = 0;
+  for (const auto& [reason, n] : s->false_marks_by_reason) {
+    EXPECT_NE(reason.find(" ["), std::string::npos) << reason;  // with the signal's state
+    false_by_reason += n;
+  }
+  EXPECT_EQ(false_by_reason, all.false_positive);
   int miss_rows = 0, false_rows = 0;
   for (const char* seed : {"0004", "0005", "0006"}) {
     const auto miss = ReadCsv(o.out_dir + "/scenes/seed_" + seed + "/misses.csv");
