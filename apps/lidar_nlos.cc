@@ -50,6 +50,7 @@ std::string LidarNlosOptions::Validate() const {
   if (static_heading_deg && !std::isfinite(*static_heading_deg)) return "lidar nlos: static_heading_deg must be finite";
   if (!(course_min_speed_mps > 0.0)) return "lidar nlos: course_min_speed_mps must be > 0";
   if (!(look_face_margin_m > 0.0)) return "lidar nlos: look_face_margin_m must be > 0";
+  if (!(look_through_inset_m >= 0.0)) return "lidar nlos: look_through_inset_m must be >= 0";
   if (!(track_lag_s >= 0.0 && track_lag_s <= 60.0)) return "lidar nlos: track_lag_s must be in [0, 60] seconds";
   if (track_lag_min_detections < 1) return "lidar nlos: track_lag_min_detections must be >= 1";
   for (const std::string& v : {detector.Validate(), tracker.Validate(), los.Validate()}) {
@@ -538,7 +539,8 @@ bool LidarNlosMarker::UpdateTrackerWithScan(size_t i, double t_tracker, double t
     perception::Box3 b = world_box;
     b.center_m = R_enu_lidar.transpose() * (world_box.center_m - world) + antenna_in_lidar_m_;
     b.axes = R_enu_lidar.transpose() * world_box.axes;
-    return perception::LookInto(*points, b, options_.look_face_margin_m, detector_.options().crop.ego_box);
+    return perception::LookInto(*points, b, options_.look_face_margin_m, detector_.options().crop.ego_box,
+                                options_.look_through_inset_m);
   };
   tracker->Update(t_tracker, buses, look);
   return true;

@@ -44,6 +44,7 @@ struct LidarNlosOptions {
   bool track = true;                     // track buses over every scan up to the epoch (perception/tracker.h); false: the nearest scan only
   perception::TrackerOptions tracker;
   double look_face_margin_m = 0.7;       // a return this close to a predicted bus's face is the bus (tracking), metres
+  double look_through_inset_m = 1.0;     // a return behind a predicted bus is seen through only past the box inset by this, metres (perception/tracker.h LookInto)
   double course_min_speed_mps = 2.0;     // without pose.csv the heading is the course of the velocity above this speed, m/s
   // Fixed-lag smoothing (docs/perception.md, step 10): an epoch's buses are
   // also tracked backwards from the scans up to this long after it (those

@@ -19,8 +19,14 @@ Eigen::Matrix2d CentreCovariance(const BusMeasurement& m, double sigma_m) {
 
 }  // namespace
 
-RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m, const std::optional<AxisBox>& ego) {
+RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m, const std::optional<AxisBox>& ego,
+                     double through_inset_m) {
   RayEvidence e;
+  Box3 inset = box;
+  for (int k = 0; k < 2; ++k) {
+    inset.half_extent_m[k] = std::max(box.half_extent_m[k] - through_inset_m, 0.5 * box.half_extent_m[k]);
+  }
+  const bool use_inset = through_inset_m > 0.0;
   const std::vector<Eigen::Vector3d> corners = box.Corners();
   if (ego && !ego->Contains(Eigen::Vector3f::Zero())) {  // a footprint around the sensor hides nothing it can tell
     e.probes = static_cast<int>(corners.size()) + 1;     // the corners and the centre
@@ -48,9 +54,16 @@ RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m
     if (r < 1e-3) continue;
     double t_enter = 0.0;
     if (!box.Intersect(Eigen::Vector3d::Zero(), p / r, &t_enter)) continue;
-    if (r < t_enter - face_margin_m) ++e.blocked;
-    else if (r <= t_enter + face_margin_m) ++e.face;
-    else ++e.through;
+    if (r < t_enter - face_margin_m) {
+      ++e.blocked;
+    } else if (r <= t_enter + face_margin_m) {
+      ++e.face;
+    } else if (!use_inset) {
+      ++e.through;
+    } else {
+      double t_inset = 0.0;
+      if (inset.Intersect(Eigen::Vector3d::Zero(), p / r, &t_inset) && r > t_inset + face_margin_m) ++e.through;
+    }
   }
   return e;
 }
@@ -68,10 +81,25 @@ std::string TrackerOptions::Validate() const {
     return "tracker: need face_keep_s >= 0, face_confirm_hits >= 1 and face_min_points >= 1";
   }
   if (!(ego_hidden_keep_s >= 0.0)) return "tracker: ego_hidden_keep_s must be >= 0";
+  if (!(lateral_speed_sigma_mps > 0.0)) return "tracker: lateral_speed_sigma_mps must be > 0";
   return "";
 }
 
 double TrackerOptions::LongestLife_s() const { return std::max({max_hidden_s, face_keep_s, ego_hidden_keep_s}); }
+
+void BusTracker::AlongHeading(Track* t) const {
+  const int k = t->box.half_extent_m.x() >= t->box.half_extent_m.y() ? 0 : 1;  // the long axis
+  Eigen::Vector2d u = t->box.axes.col(k).head<2>();
+  if (!(u.norm() > 1e-6)) return;
+  u.normalize();
+  const Eigen::Matrix2d A = u * u.transpose();
+  t->state.tail<2>() = A * t->state.tail<2>();
+  const double lat = options_.lateral_speed_sigma_mps * options_.lateral_speed_sigma_mps;
+  t->cov.bottomRightCorner<2, 2>() =
+      A * t->cov.bottomRightCorner<2, 2>() * A + lat * (Eigen::Matrix2d::Identity() - A);
+  t->cov.topRightCorner<2, 2>() = t->cov.topRightCorner<2, 2>() * A;
+  t->cov.bottomLeftCorner<2, 2>() = t->cov.topRightCorner<2, 2>().transpose();
+}
 
 void BusTracker::PredictTrack(Track* t, double t_s) const {
   const double dt = t_s - t->time_s;
@@ -120,6 +148,7 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
       t.cov.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity() * options_.initial_speed_sigma_mps * options_.initial_speed_sigma_mps;
     }
     t.box = buses[j].box;
+    if (options_.along_heading) AlongHeading(&t);
     t.box.center_m.head<2>() = t.state.head<2>();
     t.last_bus_s = t.last_seen_s = t_s;
     ++t.hits;

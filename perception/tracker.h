@@ -15,6 +15,10 @@
 //            covariance: position_sigma^2 across the bus, plus (extension/2)^2
 //            along it (an extended box's centre is only as good as the
 //            guess of the unseen part).
+//   heading  (along_heading) v <- u u^T v with u the box's long axis, and
+//            the velocity block of P <- u u^T P_vv u u^T
+//            + lateral_speed_sigma^2 (I - u u^T), its cross terms with the
+//            position <- P_xv u u^T: a bus moves along its length.
 // Association: a detection can update a track when its centre is within
 // gate_m of the track's predicted centre; pairs are assigned globally
 // nearest first. Unassigned detections start tracks.
@@ -23,7 +27,8 @@
 // RayEvidence of the scan's returns along the rays into its predicted box):
 //   - returns well behind the box's near face (the sensor sees through
 //     where the bus should be, at least min_through of the rays that reach
-//     it and through_fraction of them): the bus is not there, the track is dropped;
+//     it and through_fraction of them; with LookInto's through_inset_m,
+//     behind the box inset horizontally): the bus is not there, the track is dropped;
 //   - returns at its face: the bus is there but no longer looks like one
 //     (partly hidden, cut short): kept, for at most max_hidden_s after its
 //     last detection; a confirmed track (detected in at least
@@ -68,6 +73,12 @@ struct TrackerOptions {
   int face_min_points = 20;              // ... its face seen well: at least this many returns at it
   double ego_hidden_keep_s = 10.0;       // a track the vehicle's own body hides is kept this long after it was
                                          // last seen or detected, seconds (0: as any unseen track)
+  // Buses do not move sideways: after each update a track's velocity is
+  // projected on its box's long axis, and its velocity covariance across it
+  // set to lateral_speed_sigma_mps^2 (a lane change, a turn). Off: the
+  // constant-velocity model in x, y alone.
+  bool along_heading = true;
+  double lateral_speed_sigma_mps = 0.3;
   // The longest a track lives after its last detection, seconds.
   double LongestLife_s() const;
   std::string Validate() const;
@@ -88,9 +99,16 @@ struct RayEvidence {
 // The evidence of a scan (points in the sensor's frame, the sensor at the
 // origin) about a box in that frame; a return within face_margin_m of where
 // its ray enters the box is at its face. ego: the vehicle's footprint in
-// the same frame (none: a static rig).
+// the same frame (none: a static rig). through_inset_m: a return beyond the
+// face is seen through only when its ray also crosses the box inset by this
+// much horizontally (each horizontal half extent less through_inset_m, to
+// no less than half of it) and the return is beyond that inset box's entry
+// by face_margin_m too; others are not counted. A predicted box a little
+// off its bus (the bus stopped, the track still drifting) then does not
+// take the rays past the bus's end, or its face a little behind the
+// predicted one, for a bus that is gone.
 RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m,
-                     const std::optional<AxisBox>& ego = std::nullopt);
+                     const std::optional<AxisBox>& ego = std::nullopt, double through_inset_m = 0.0);
 
 // One bus detection of a scan, in the tracker's frame.
 struct BusMeasurement {
@@ -127,6 +145,7 @@ class BusTracker {
 
  private:
   void PredictTrack(Track* t, double t_s) const;
+  void AlongHeading(Track* t) const;  // options_.along_heading, after an update
   TrackerOptions options_;
   std::vector<Track> tracks_;
   int next_id_ = 0;

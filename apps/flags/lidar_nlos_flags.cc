@@ -39,6 +39,10 @@ const FlagGroup<LidarMarkOptions>& LidarMarkFlags() {
                 &L::marker, &LidarNlosOptions::track_lag_min_detections),
           Field("lidar_look_face_margin_m", "tracking: a return this close to a predicted bus's face is the bus, metres",
                 &L::marker, &LidarNlosOptions::look_face_margin_m),
+          Field("lidar_look_through_inset_m",
+                "tracking: a return behind a predicted bus is seen through only when its ray also crosses the box "
+                "inset horizontally by this much (0: the whole box), metres",
+                &L::marker, &LidarNlosOptions::look_through_inset_m),
           Field("course_min_speed_mps",
                 "without pose.csv the heading is the course of the solver's velocity above this speed (held below), "
                 "m/s",

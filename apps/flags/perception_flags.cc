@@ -263,6 +263,11 @@ const FlagGroup<TrackerOptions>& TrackerFlags() {
                 "a track that the vehicle's own body hides (the ego box's shadow, no ray reaching it) is kept this "
                 "long after it was last seen or detected, seconds (0: as any unseen track)",
                 &T::ego_hidden_keep_s),
+          Field("track_along_heading",
+                "a track's velocity is kept along its bus's long axis after each update (buses do not move sideways)",
+                &T::along_heading),
+          Field("track_lateral_speed_sigma_mps", "... with this velocity uncertainty across it, m/s",
+                &T::lateral_speed_sigma_mps),
       });
   return group;
 }

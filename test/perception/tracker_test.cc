@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 namespace skygraph::perception {
@@ -44,6 +45,37 @@ TEST(Tracker, PredictsAConstantVelocity) {
   EXPECT_NEAR(at[0].center_m.y(), 4.0, 0.05);
   EXPECT_EQ(ids, std::vector<int>{0});
   EXPECT_EQ(tracker.tracks_started(), 1);
+}
+
+// A bus at 5 m/s along x whose detected centre creeps sideways by 0.05 m a
+// scan (the extended centre of a face emerging from a shadow): the plain
+// constant-velocity filter takes that for 0.5 m/s of lateral speed and
+// predicts the bus 1.5 m off the lane 3 s later; kept along the bus's long
+// axis, the track keeps its lane and its speed, and its covariance stays
+// symmetric and positive definite.
+TEST(Tracker, AlongHeadingKeepsTheBusInItsLane) {
+  const auto run = [](bool along) {
+    TrackerOptions o;
+    o.along_heading = along;
+    BusTracker tracker(o);
+    for (int k = 0; k <= 20; ++k) tracker.Update(0.1 * k, {Seen(0.5 * k, 4.0 + 0.05 * k)}, Hidden);
+    return tracker;
+  };
+  const BusTracker plain = run(false), along = run(true);
+  ASSERT_EQ(plain.tracks().size(), 1u);
+  ASSERT_EQ(along.tracks().size(), 1u);
+  EXPECT_GT(plain.tracks()[0].state[3], 0.3);
+  EXPECT_NEAR(along.tracks()[0].state[3], 0.0, 1e-9);  // no speed across the bus's x axis
+  EXPECT_NEAR(along.tracks()[0].state[2], 5.0, 0.3);
+  const double y_plain = plain.Predict(5.0)[0].center_m.y(), y_along = along.Predict(5.0)[0].center_m.y();
+  EXPECT_GT(y_plain, 6.0);  // 1.5 m past the last detection's 5.0 m
+  EXPECT_NEAR(y_along, 5.0, 0.4);
+  const Eigen::Matrix4d P = along.tracks()[0].cov;
+  EXPECT_NEAR((P - P.transpose()).norm(), 0.0, 1e-9);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(P).eigenvalues().minCoeff(), 0.0);
+  TrackerOptions bad;
+  bad.lateral_speed_sigma_mps = 0.0;
+  EXPECT_NE(bad.Validate(), "");
 }
 
 TEST(Tracker, GatesAndAssignsNearestFirst) {
@@ -208,6 +240,32 @@ TEST(Tracker, LookIntoCountsRaysInFrontAtTheFaceAndThrough) {
   EXPECT_EQ(e.blocked, 1);
   EXPECT_EQ(e.face, 2);
   EXPECT_EQ(e.through, 1);
+}
+
+// A predicted box a little off its bus: past the bus's true end (0.6 m
+// short of the predicted one) the sensor sees the far background, and the
+// bus's face stands 0.8 m behind the predicted face. Without an inset both
+// are "seen through"; inset by 1 m they are not counted, while a box with
+// nothing in it at all is still seen through.
+TEST(Tracker, LookIntoInsetDoesNotTakeAnOffsetBusForAGoneOne) {
+  const Box3 predicted = Bus(0.0, 5.0);  // x -6.4..6.4, near face at y = 3.75
+  Points p;
+  p.emplace_back(18.3f, 11.25f, 0.0f);  // enters the predicted box at x = 6.1, past the bus's end at x = 5.8
+  p.emplace_back(2.0f, 4.55f, 0.0f);   // the bus's face, 0.8 m behind the predicted one
+  p.emplace_back(-2.0f, 4.55f, 0.5f);  // ... and again
+  const RayEvidence whole = LookInto(p, predicted, 0.7);
+  EXPECT_EQ(whole.through, 3);
+  EXPECT_EQ(whole.face, 0);
+  const RayEvidence inset = LookInto(p, predicted, 0.7, std::nullopt, 1.0);
+  EXPECT_EQ(inset.through, 0);
+  EXPECT_EQ(inset.face, 0);
+  EXPECT_EQ(inset.blocked, 0);
+  // Nothing where the box is: rays across its middle reach 20 m.
+  Points empty;
+  for (float x = -4.0f; x <= 4.0f; x += 1.0f) empty.emplace_back(x * 4.0f, 20.0f, 0.0f);
+  const RayEvidence gone = LookInto(empty, predicted, 0.7, std::nullopt, 1.0);
+  EXPECT_EQ(gone.through, 9);
+  EXPECT_EQ(LookInto(empty, predicted, 0.7).through, 9);
 }
 
 }  // namespace
