@@ -555,16 +555,17 @@ class SceneRun {
     std::map<int64_t, std::vector<Held>> held;  // epoch -> its buses
     for (const auto& f : rows.value()) {
       if (f[3] == "possible") continue;
-      double v[6];
-      for (int k = 0; k < 6; ++k) v[k] = std::strtod(f[5 + (k < 2 ? k : k + 1)].c_str(), nullptr);  // cx cy yaw l w h
-      const Eigen::Vector2d c(v[0], v[1]);
-      if (!c.allFinite() || !std::isfinite(v[2]) || !std::isfinite(v[3]) || !std::isfinite(v[4])) {
+      const auto field = [&](int k) { return std::strtod(f[k].c_str(), nullptr); };  // kEpochBusesCsvHeader
+      const Eigen::Vector2d c(field(5), field(6));
+      const double yaw = field(8), length = field(9), width = field(10);
+      if (!c.allFinite() || !std::isfinite(yaw) || !std::isfinite(length) || !std::isfinite(width)) {
         return Status::Error(solve_dir + "/epoch_buses.csv: a non-finite box at " + f[1]);
       }
-      const double a = std::abs(std::cos(v[2]) * c.x() + std::sin(v[2]) * c.y());
-      const double l = std::abs(-std::sin(v[2]) * c.x() + std::cos(v[2]) * c.y());
-      held[TowKey(std::strtod(f[1].c_str(), nullptr))].push_back(
-          Held{c, std::hypot(std::max(0.0, a - 0.5 * v[3]), std::max(0.0, l - 0.5 * v[4]))});
+      // The sensor (the origin) in the box's axes: its distance to the footprint.
+      const double along = std::abs(std::cos(yaw) * c.x() + std::sin(yaw) * c.y());
+      const double across = std::abs(-std::sin(yaw) * c.x() + std::cos(yaw) * c.y());
+      held[TowKey(field(1))].push_back(
+          Held{c, std::hypot(std::max(0.0, along - 0.5 * length), std::max(0.0, across - 0.5 * width))});
     }
     const std::vector<TruthVehicle> none;
     for (const auto& [key, scan] : served) {
