@@ -30,6 +30,10 @@ Result<std::unique_ptr<LidarMarks>> LidarMarks::Open(const SolveConfig& config, 
   auto marker = LidarNlosMarker::Open(log, options);
   if (!marker.ok()) return marker.status();
   std::unique_ptr<LidarMarks> marks(new LidarMarks(std::move(marker.value()), config, nav, start_ecef_m));
+  const LidarMarks* self = marks.get();
+  marks->marker_->SetResidualSource(ResidualsAgainstOthers(&nav, config.measurement, config.snapshot,
+                                                           config.lidar.consistency,
+                                                           [self] { return self->position_; }));
   if (!config.out_dir.empty()) {
     auto csv = OutputFile::Open(config.out_dir + "/nlos.csv");
     if (!csv.ok()) return csv.status();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -53,6 +54,7 @@ std::string LidarNlosOptions::Validate() const {
   if (!(look_through_inset_m >= 0.0)) return "lidar nlos: look_through_inset_m must be >= 0";
   if (!(track_lag_s >= 0.0 && track_lag_s <= 60.0)) return "lidar nlos: track_lag_s must be in [0, 60] seconds";
   if (track_lag_min_detections < 1) return "lidar nlos: track_lag_min_detections must be >= 1";
+  if (const std::string v = consistency.Validate(); !v.empty()) return "lidar nlos: consistency: " + v;
   for (const std::string& v : {detector.Validate(), tracker.Validate(), los.Validate()}) {
     if (!v.empty()) return v;
   }
@@ -681,15 +683,54 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
   }
   Profile(*set);  // unless Observe has
   last_.los = classifier_.Classify(last_.buses_enu, last_.sats);
+  std::vector<size_t> marked;  // by a possible bus's C/N0 rule: indices into last_.sats
   for (size_t k = 0; k < last_.sats.size(); ++k) {
-    possible_marks_ += classifier_.ClassifyPossible(last_.possible_enu, last_.sats[k], cn0_profile_, &last_.los[k]);
+    if (classifier_.ClassifyPossible(last_.possible_enu, last_.sats[k], cn0_profile_, &last_.los[k])) {
+      marked.push_back(k);
+    }
+  }
+  for (size_t k = 0; k < index.size(); ++k) set->meas[index[k]].los = last_.los[k];
+  possible_marks_ += static_cast<int>(marked.size());
+  // The pseudorange's word on them: late (reflected) or not.
+  if (!marked.empty() && classifier_.options().possible.pseudorange_check && residuals_) {
+    std::vector<size_t> meas_index;
+    for (size_t k : marked) meas_index.push_back(index[k]);
+    const std::vector<double> residual = residuals_(*set, meas_index);
+    for (size_t j = 0; j < marked.size(); ++j) {
+      LineOfSight& los = last_.los[marked[j]];
+      if (j >= residual.size() || !std::isfinite(residual[j])) {
+        los.reason += " (pseudorange not tested: no fix of the other satellites)";
+        ++possible_untested_;
+        continue;
+      }
+      if (!classifier_.ConfirmPossible(residual[j], &los)) {
+        ++possible_kept_by_pseudorange_;
+        --possible_marks_;
+      }
+      set->meas[meas_index[j]].los = los;
+    }
   }
   for (size_t k = 0; k < index.size(); ++k) {
-    Measurement& m = set->meas[index[k]];
-    m.los = last_.los[k];
+    const Measurement& m = set->meas[index[k]];
     if (marks_out != nullptr) marks_out->push_back(LosMark{set->time, m.sat, m.los.state, m.los.reason});
   }
   return true;
+}
+
+LidarNlosMarker::ResidualSource ResidualsAgainstOthers(const NavData* nav, const MeasurementOptions& measurement,
+                                                       const SnapshotOptions& snapshot,
+                                                       const ConsistencyOptions& consistency,
+                                                       std::function<Eigen::Vector3d()> start) {
+  return [nav, measurement, snapshot, consistency, start](const MeasurementSet& set,
+                                                          const std::vector<size_t>& candidates) {
+    std::vector<double> out(candidates.size(), std::numeric_limits<double>::quiet_NaN());
+    const ConsistencyResult fix =
+        CandidateResiduals(*nav, measurement, snapshot, start(), set, candidates, consistency);
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      if (fix.candidates[k].tested) out[k] = fix.candidates[k].residual_m;
+    }
+    return out;
+  };
 }
 
 }  // namespace skygraph

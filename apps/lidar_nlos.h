@@ -9,6 +9,7 @@
 // and a reason (perception/skyplot.h). docs/perception.md, steps 10-11.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -18,8 +19,11 @@
 #include <Eigen/Core>
 
 #include "apps/log_reader.h"
+#include "core/consistency.h"
 #include "core/gps_time.h"
 #include "core/measurement.h"
+#include "core/rinex_nav.h"
+#include "core/snapshot_solver.h"
 #include "core/status.h"
 #include "perception/bus_detector.h"
 #include "perception/deskew.h"
@@ -52,6 +56,9 @@ struct LidarNlosOptions {
   // 0: the scans up to the epoch only, as a real-time receiver has them.
   double track_lag_s = 6.0;
   int track_lag_min_detections = 3;  // a track of the backward pass counts once detected in this many scans
+  // The fix of the other satellites that a possible bus's candidates are
+  // tested against (los.possible.pseudorange_check; core/consistency.h).
+  ConsistencyOptions consistency;
   std::string Validate() const;  // "" when valid
 };
 
@@ -170,8 +177,21 @@ class LidarNlosMarker {
   size_t points_dropped(size_t scan_index) const;
   const std::string& index_path() const { return index_path_; }
   int epochs_without_heading() const { return epochs_without_heading_; }
-  // Satellite-epochs marked NLOS by a possible bus (and its weak C/N0) so far.
+  // Satellite-epochs marked NLOS by a possible bus (and its weak C/N0, and
+  // its late pseudorange where tested) so far.
   int possible_marks() const { return possible_marks_; }
+  // The pseudorange residuals of the satellites a possible bus's C/N0 rule
+  // marks (LosOptions::possible.pseudorange_check): given the epoch's set,
+  // its states written (the candidates NLOS), and the candidates' indices
+  // into set.meas, one residual per candidate against the fix of the others
+  // (core/consistency.h), NaN where it cannot be had. Without one set, the
+  // C/N0 decides alone.
+  using ResidualSource = std::function<std::vector<double>(const MeasurementSet&, const std::vector<size_t>&)>;
+  void SetResidualSource(ResidualSource source) { residuals_ = std::move(source); }
+  // Of the satellite-epochs the C/N0 rule marked: kept LOS as their
+  // pseudorange was not late; not tested (no residual).
+  int possible_kept_by_pseudorange() const { return possible_kept_by_pseudorange_; }
+  int possible_untested() const { return possible_untested_; }
   // Notes about the rig (an unknown --lidar_model, ...), for the programs to print.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
@@ -229,6 +249,9 @@ class LidarNlosMarker {
   std::vector<std::string> warnings_;
   int epochs_without_heading_ = 0;
   int possible_marks_ = 0;
+  int possible_kept_by_pseudorange_ = 0;
+  int possible_untested_ = 0;
+  ResidualSource residuals_;
   std::optional<GpsTime> profiled_until_;  // the last epoch whose C/N0 is in cn0_profile_
   // Motion: ENU at the first known position; one sample per observed epoch.
   std::optional<Eigen::Vector3d> origin_ecef_m_;
@@ -237,5 +260,14 @@ class LidarNlosMarker {
   size_t next_track_scan_ = 0;
   double scan_period_s_ = 0.1;
 };
+
+// The residual source of the call sites (LidarNlosMarker::SetResidualSource):
+// each candidate against the wls_esf_ne fix of the others, with snapshot's
+// masks and weighting, iterated from start() (core/consistency.h); NaN
+// where it cannot be had. nav must outlive the source.
+LidarNlosMarker::ResidualSource ResidualsAgainstOthers(const NavData* nav, const MeasurementOptions& measurement,
+                                                       const SnapshotOptions& snapshot,
+                                                       const ConsistencyOptions& consistency,
+                                                       std::function<Eigen::Vector3d()> start);
 
 }  // namespace skygraph

@@ -215,6 +215,9 @@ int RunLog(const DetectConfig& c, std::FILE* boxes) {
   const MeasurementOptions& mopt = c.measurement;
   const SnapshotSolver solver(c.snapshot);
   Eigen::Vector3d last = obs.header().approx_position_ecef_m;
+  // A possible bus's candidates are tested against the fix of the others (step 9).
+  marker.SetResidualSource(
+      ResidualsAgainstOthers(&nav.value(), mopt, c.snapshot, c.lidar.consistency, [&last] { return last; }));
   std::FILE* nlos = std::fopen((c.io.out + "/nlos.csv").c_str(), "w");
   if (nlos == nullptr) {
     std::cerr << "skygraph_detect: " << c.io.out << "/nlos.csv: cannot write\n";

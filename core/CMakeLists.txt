@@ -1,5 +1,6 @@
 add_library(skygraph_core
   atmosphere.cc
+  consistency.cc
   ephemeris.cc
   file_util.cc
   fixed_width.cc

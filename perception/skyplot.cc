@@ -113,9 +113,9 @@ std::string LosOptions::Validate() const {
   if (!(edge_step_deg > 0.0 && edge_step_deg <= 10.0)) return "los: edge_step_deg must be in (0, 10]";
   if (!(possible.drop_db >= 0.0 && possible.drop_sigmas >= 0.0 && possible.quantile >= 0.0 &&
         possible.quantile <= 1.0 && possible.min_samples >= 1 && possible.band_deg > 0.0 &&
-        possible.band_deg <= 90.0 && possible.spread_deg >= 0.0)) {
+        possible.band_deg <= 90.0 && possible.spread_deg >= 0.0 && std::isfinite(possible.min_excess_m))) {
     return "los: possible bus: need drop_db >= 0, drop_sigmas >= 0, quantile in [0, 1], min_samples >= 1, "
-           "band_deg in (0, 90], spread_deg >= 0";
+           "band_deg in (0, 90], spread_deg >= 0, min_excess_m finite";
   }
   return "";
 }
@@ -250,6 +250,16 @@ bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const Sa
           bus + Fmt(" blocks the ray but C/N0 %.1f > %.1f dB-Hz", s.cn0_dbhz, expected - drop) + why + ": kept";
     }
   }
+  return false;
+}
+
+bool LosClassifier::ConfirmPossible(double residual_m, LineOfSight* los) const {
+  const double min = options_.possible.min_excess_m;
+  if (residual_m >= min) {
+    los->reason += Fmt(" and pseudorange %.1f >= %.1f m late", residual_m, min);
+    return true;
+  }
+  *los = {LosState::kLos, los->reason + Fmt(" but pseudorange %.1f < %.1f m late: kept", residual_m, min)};
   return false;
 }
 

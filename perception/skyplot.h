@@ -70,6 +70,13 @@ struct PaperNlosOptions {          // Table I
 // (q0.9 - q0.75) / 0.607 (a normal's sigma): a receiver whose direct
 // signals fade by several dB cannot tell a reflection by its C/N0, and the
 // rule then marks nothing it cannot tell.
+// The pseudorange is the signal's second piece of evidence (the caller
+// computes it, apps/lidar_nlos.h): a satellite the C/N0 marks is NLOS only
+// when its residual against the fix of the other satellites
+// (core/consistency.h) is at least min_excess_m. A reflected signal arrives
+// late by its extra path; a direct one that fades (a car's patch antenna,
+// a van's roof the box was extended over) does not. Where the residual
+// cannot be had (too few other satellites), the C/N0 decides alone.
 struct PossibleBusOptions {
   double drop_db = 6.0;       // dB below the expected direct C/N0, at least
   double drop_sigmas = 0.0;   // ... and at least this many sigmas of the band's spread (0: drop_db only)
@@ -77,6 +84,8 @@ struct PossibleBusOptions {
   int min_samples = 30;       // in the (widened) band before it is trusted
   double band_deg = 5.0;      // elevation band width, degrees
   double spread_deg = 15.0;   // the band is widened at most this far either side, degrees
+  bool pseudorange_check = true;  // ... and the residual at least min_excess_m (where it can be had)
+  double min_excess_m = 4.0;      // metres
 };
 
 struct LosOptions {
@@ -136,6 +145,11 @@ class LosClassifier {
   // Returns whether it marked the satellite NLOS.
   bool ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& sat, const Cn0Profile& profile,
                         LineOfSight* los) const;
+  // A satellite ClassifyPossible marked, given its pseudorange residual
+  // against the fix of the others (metres): it stays NLOS when the residual
+  // is at least options().possible.min_excess_m, else it is LOS again, the
+  // residual noted in the reason. Returns whether it stays NLOS.
+  bool ConfirmPossible(double residual_m, LineOfSight* los) const;
   const LosOptions& options() const { return options_; }
 
  private:

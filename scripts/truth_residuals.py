@@ -3,8 +3,8 @@
 
 Usage:
   skygraph_solve ... --truth=FILE --modes=MODE --sat_csv=true --out=DIR
-  scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv] [--cn0_rule [--cn0_drop_db=6] [--cn0_drop_sigmas=K]]
-                             [--cn0_fading]
+  scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv] [--cn0_rule [--cn0_drop_db=6] [--cn0_drop_sigmas=K]
+                             [--cn0_pseudorange_m=4]] [--cn0_fading]
 
 For every used satellite of every epoch with truth, the residual at the
 solution (MODE_sats.csv `residual_m`) is moved to the truth position along the
@@ -28,6 +28,13 @@ no detector can beat, for bounding what NLOS exclusion can give
 (docs/factor_graph.md, "What bounds the HK drive"). With --cn0_rule, scores
 the weak-signal rule of the LiDAR's possible buses (docs/perception.md, step
 9) against those residuals: how many direct and reflected signals it calls weak.
+With --cn0_pseudorange_m=M as well, the rule's second test too, as if a
+possible bus hid every weak signal: each epoch's weak signals are tested
+against the least-squares fix of the epoch's other used satellites (a clock
+per system, weights 1/sigma^2 of MODE_sats.csv, the worst |v|/sigma above 3
+left out while one more satellite than unknowns remains; core/consistency.h),
+moved linearly from MODE's solution (use a snapshot mode, wls_esf: its
+residuals are the fix's own), and stay weak only when at least M metres late.
 With --cn0_fading, prints how the direct signals' C/N0 spreads about its
 elevation trend, per satellite and within a pass, and how long a fade lasts
 (docs/simulator.md, step 4: the simulator's fading was set from this).
@@ -54,6 +61,9 @@ def main():
     ap.add_argument("--cn0_drop_db", type=float, default=6.0)
     ap.add_argument("--cn0_drop_sigmas", type=float, default=0.0,
                     help="the drop is also at least this many sigmas of the band's spread (0: --cn0_drop_db only)")
+    ap.add_argument("--cn0_pseudorange_m", type=float, default=None,
+                    help="with --cn0_rule: a weak signal stays weak only when this many metres late against the fix "
+                         "of the others (docs/perception.md step 9, the pseudorange's word)")
     a = ap.parse_args()
     sol_path = os.path.join(a.dir, a.mode + ".csv")
     sats_path = os.path.join(a.dir, a.mode + "_sats.csv")
@@ -76,6 +86,7 @@ def main():
               f"over {len(x)} epochs")
     by_epoch = collections.defaultdict(list)
     seen = collections.defaultdict(list)  # every satellite with a C/N0, per epoch: (sat, elevation, cn0)
+    at_fix = collections.defaultdict(list)  # used satellites per epoch: (sat, ENU unit vector, residual, sigma)
     with open(sats_path) as f:
         for r in csv.DictReader(f):
             t = r["gps_tow_s"]
@@ -89,6 +100,7 @@ def main():
             u = (math.sin(az) * math.cos(el), math.cos(az) * math.cos(el), math.sin(el))
             res = float(r["residual_m"]) - (u[0] * e + u[1] * n + u[2] * v)
             by_epoch[t].append((r["sat"], float(r["elevation_deg"]), float(r["cn0_dbhz"]), res))
+            at_fix[float(t)].append((r["sat"], u, float(r["residual_m"]), float(r["sigma_m"])))
     rows = []  # (tow, sat, elevation, cn0, residual at the truth less the clock)
     for t, sats in by_epoch.items():
         for system in sorted(set(s[0][0] for s in sats)):
@@ -113,7 +125,8 @@ def main():
 
     table("elevation", 2, [(0, 20), (20, 30), (30, 40), (40, 50), (50, 60), (60, 70), (70, 91)])
     if a.cn0_rule:
-        cn0_rule(seen, rows, a.cn0_drop_db, a.cn0_drop_sigmas)
+        cn0_rule(seen, rows, a.cn0_drop_db, a.cn0_drop_sigmas, at_fix if a.cn0_pseudorange_m is not None else None,
+                 a.cn0_pseudorange_m)
     if a.cn0_fading:
         cn0_fading(rows)
     table("C/N0", 3, [(0, 25), (25, 30), (30, 35), (35, 40), (40, 45), (45, 99)])
@@ -128,7 +141,63 @@ def main():
         print(f"{marked} satellite-epochs beyond {a.oracle_m:g} m written to {a.write}")
 
 
-def cn0_rule(sats, rows, drop_db, drop_sigmas, quantile=0.9, band_deg=5.0, spread_deg=15.0, min_samples=30):
+def solve(a, b):
+    """x of a x = b (a square, symmetric positive definite), or None when singular."""
+    n = len(b)
+    m = [row[:] + [b[i]] for i, row in enumerate(a)]
+    for c in range(n):
+        p = max(range(c, n), key=lambda r: abs(m[r][c]))
+        if abs(m[p][c]) < 1e-12:
+            return None
+        m[c], m[p] = m[p], m[c]
+        for r in range(n):
+            if r != c:
+                f = m[r][c] / m[c][c]
+                m[r] = [x - f * y for x, y in zip(m[r], m[c])]
+    return [m[i][n] / m[i][i] for i in range(n)]
+
+
+def others_fix_residuals(used, candidates, fault_sigmas=3.0):
+    """The candidates' residuals against the weighted least-squares fix of the
+    other used satellites, moved linearly from the fix that gave the
+    residuals (position + a clock per system), with the fault exclusion of
+    core/consistency.h. used: (sat, u, residual, sigma); returns {sat: residual}
+    (a candidate of a system the fix has none of, or no fix: absent)."""
+    others = [s for s in used if s[0] not in candidates]
+    while True:
+        systems = sorted(set(s[0][0] for s in others))
+        n = 3 + len(systems)
+        if len(others) < n:
+            return {}
+
+        def row(s):
+            return [-s[1][0], -s[1][1], -s[1][2]] + [1.0 if s[0][0] == g else 0.0 for g in systems]
+        a = [[0.0] * n for _ in range(n)]
+        b = [0.0] * n
+        for s in others:
+            h, w = row(s), 1.0 / max(s[3], 1e-3) ** 2
+            for i in range(n):
+                b[i] += w * h[i] * s[2]
+                for j in range(n):
+                    a[i][j] += w * h[i] * h[j]
+        dx = solve(a, b)
+        if dx is None:
+            return {}
+        v = [s[2] - sum(x * y for x, y in zip(row(s), dx)) for s in others]
+        z = [abs(r) / max(s[3], 1e-3) for r, s in zip(v, others)]
+        k = max(range(len(z)), key=lambda i: z[i])
+        if z[k] > fault_sigmas and len(others) - 1 - n >= 1:
+            others.pop(k)
+            continue
+        out = {}
+        for s in used:
+            if s[0] in candidates and s[0][0] in systems:
+                out[s[0]] = s[2] - sum(x * y for x, y in zip(row(s), dx))
+        return out
+
+
+def cn0_rule(sats, rows, drop_db, drop_sigmas, at_fix=None, late_m=None, quantile=0.9, band_deg=5.0,
+             spread_deg=15.0, min_samples=30):
     """The rule of perception::Cn0Profile and LosClassifier::ClassifyPossible,
     applied to every used satellite-epoch: weak when its C/N0 is at least
     max(drop_db, drop_sigmas x spread) below the quantile of every C/N0 seen
@@ -191,6 +260,34 @@ def cn0_rule(sats, rows, drop_db, drop_sigmas, quantile=0.9, band_deg=5.0, sprea
         keys = [k for k in weak if test(residual[k])]
         n_weak = sum(weak[k] for k in keys)
         print(f"{name:>24} {len(keys):6d} {n_weak:6d} {n_weak / max(len(keys), 1):8.3f}")
+    if at_fix is None:
+        return
+    # The second test: each epoch's weak signals against the fix of the others.
+    late, tested, untested = {}, set(), 0
+    for t in sorted(at_fix):
+        candidates = {sat for (tt, sat), w in weak.items() if tt == t and w}
+        if not candidates:
+            continue
+        r = others_fix_residuals(at_fix[t], candidates)
+        for sat in candidates:
+            if sat in r:
+                late[(t, sat)] = r[sat] >= late_m
+                tested.add((t, sat))
+            else:
+                untested += 1
+                late[(t, sat)] = True  # the C/N0 decides alone
+    print(f"... and at least {late_m:g} m late against the fix of the others ({untested} weak signals untested, "
+          f"kept weak)")
+    print(f"{'residual at the truth':>24} {'n':>6} {'marked':>6} {'fraction':>8} {'weak tested':>11} "
+          f"{'late of them':>12}")
+    for name, test in (("|r| < 3 m (direct)", lambda r: abs(r) < 3.0), ("3-15 m", lambda r: 3.0 <= abs(r) <= 15.0),
+                       ("r > 15 m (reflected)", lambda r: r > 15.0)):
+        keys = [k for k in weak if test(residual[k])]
+        n_marked = sum(weak[k] and late.get(k, False) for k in keys)
+        n_tested = sum(k in tested for k in keys)
+        n_late = sum(k in tested and late[k] for k in keys)
+        print(f"{name:>24} {len(keys):6d} {n_marked:6d} {n_marked / max(len(keys), 1):8.3f} {n_tested:11d} "
+              f"{n_late / max(n_tested, 1):12.3f}")
 
 
 def cn0_fading(rows, direct_m=3.0, min_pass=20):

@@ -50,6 +50,7 @@ skygraph_add_test(atmosphere_test SOURCES core/atmosphere_test.cc LIBS skygraph_
 skygraph_add_test(measurement_test SOURCES core/measurement_test.cc LIBS skygraph_core)
 skygraph_add_test(weighting_test SOURCES core/weighting_test.cc LIBS skygraph_core)
 skygraph_add_test(snapshot_solver_test SOURCES core/snapshot_solver_test.cc LIBS skygraph_core)
+skygraph_add_test(consistency_test SOURCES core/consistency_test.cc LIBS skygraph_core)
 skygraph_add_test(solution_io_test SOURCES core/solution_io_test.cc LIBS skygraph_core)
 skygraph_add_test(progress_test SOURCES core/progress_test.cc LIBS skygraph_core)
 add_dependencies(progress_test skygraph_simulate)

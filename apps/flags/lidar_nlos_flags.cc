@@ -43,6 +43,11 @@ const FlagGroup<LidarMarkOptions>& LidarMarkFlags() {
                 "tracking: a return behind a predicted bus is seen through only when its ray also crosses the box "
                 "inset horizontally by this much (0: the whole box), metres",
                 &L::marker, &LidarNlosOptions::look_through_inset_m),
+          Field("nlos_possible_fault_sigmas",
+                "possible bus: the fix of the others its candidates are tested against leaves out, the largest "
+                "first, a satellite whose residual exceeds this many sigmas (while one more than the unknowns "
+                "remain)",
+                &L::marker, &LidarNlosOptions::consistency, &ConsistencyOptions::fault_sigmas),
           Field("course_min_speed_mps",
                 "without pose.csv the heading is the course of the solver's velocity above this speed (held below), "
                 "m/s",

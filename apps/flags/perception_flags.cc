@@ -305,6 +305,14 @@ const FlagGroup<LosOptions>& LosFlags() {
                 "possible bus: an elevation band short of samples is widened by its neighbours up to this far, "
                 "degrees",
                 &L::possible, &perception::PossibleBusOptions::spread_deg),
+          Field("nlos_possible_pseudorange_check",
+                "possible bus: a satellite its C/N0 marks stays NLOS only when its pseudorange is late against the "
+                "fix of the other satellites by --nlos_possible_min_excess_m (where that fix can be had)",
+                &L::possible, &perception::PossibleBusOptions::pseudorange_check),
+          Field("nlos_possible_min_excess_m",
+                "possible bus: the residual against the fix of the others that a reflected signal shows at least, "
+                "metres",
+                &L::possible, &perception::PossibleBusOptions::min_excess_m),
       },
       {{"margin_deg", "nlos_margin_deg"}, {"geometric_snr", "nlos_geometric_snr"}});
   return group;

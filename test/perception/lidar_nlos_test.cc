@@ -470,9 +470,10 @@ void SimulateFamilySeed(uint64_t seed, const std::string& name, std::string* dir
 
 // The solve run of such a log with the geometric LiDAR marks, scored against its truth.
 void SolveFamilyLog(const std::string& dir, const LogPaths& paths, std::vector<std::string> modes, double lag_s,
-                    double possible_m, std::vector<RunSummary>* runs) {
+                    double possible_m, std::vector<RunSummary>* runs, bool pseudorange_check = true) {
   SolveConfig c;
   c.lidar.detector.bus.possible_min_length_m = possible_m;
+  c.lidar.los.possible.pseudorange_check = pseudorange_check;
   c.obs_path = paths.obs;
   c.nav_paths = paths.nav;
   c.log_dir = dir;
@@ -533,6 +534,38 @@ TEST(LidarNlos, PossibleBusesLearnTheCn0OfTheEpochsReadAhead) {
   EXPECT_GE(ahead.nlos_marks_possible_bus, now.nlos_marks_possible_bus + 4);
   EXPECT_EQ(ahead.nlos.marked, ahead.nlos.true_positive);
   EXPECT_EQ(now.nlos.marked, now.nlos.true_positive);
+}
+
+// A van parked beside the bumper LiDAR of a parked car (family seed 8139,
+// LiDAR 1.02 m, the van's near side 1.7 m away, its rear hidden by the car,
+// its top by the top beam): a possible bus, extended to 12.8 x 4.4 m, so it
+// hides sky the van does not. The receiver fades (its direct signals spread
+// by several dB), so the C/N0 rule calls many direct signals behind it
+// weak: 75 marks, 9 true. Their pseudoranges are not late against the fix
+// of the others, so the pseudorange check keeps them LOS (22 marks, the 9
+// true ones kept), and the fix that drops the marked satellites improves.
+TEST(LidarNlos, PossibleBusMarksNeedALatePseudorange) {
+  std::string dir;
+  LogPaths paths;
+  ASSERT_NO_FATAL_FAILURE(SimulateFamilySeed(8139, "van", &dir, &paths));
+  std::vector<RunSummary> runs;
+  const double possible_m = perception::BusClassOptions().possible_min_length_m;  // the default
+  for (bool check : {false, true}) {
+    ASSERT_NO_FATAL_FAILURE(SolveFamilyLog(dir, paths, {"wls_esf_ne"}, 6.0, possible_m, &runs, check));
+  }
+  const RunSummary &cn0 = runs[0], &both = runs[1];
+  ASSERT_TRUE(cn0.has_nlos_score && both.has_nlos_score);
+  EXPECT_GE(cn0.nlos.blocked, 5);
+  EXPECT_EQ(cn0.nlos.true_positive, cn0.nlos.blocked);
+  EXPECT_GE(cn0.nlos.marked - cn0.nlos.true_positive, 40);  // the van's false marks
+  EXPECT_EQ(cn0.nlos_possible_kept_by_pseudorange, 0);
+  EXPECT_EQ(both.nlos.true_positive, cn0.nlos.true_positive);
+  EXPECT_LE(both.nlos.marked - both.nlos.true_positive, (cn0.nlos.marked - cn0.nlos.true_positive) / 2);
+  EXPECT_EQ(both.nlos_possible_kept_by_pseudorange, cn0.nlos.marked - both.nlos.marked);
+  EXPECT_EQ(both.nlos_marks_possible_bus, both.nlos.marked);  // every mark here is a possible bus's
+  EXPECT_EQ(both.nlos_possible_untested, 0);
+  ASSERT_EQ(both.modes.size(), 1u);
+  EXPECT_LT(both.modes[0].error_3d_m.mean, cn0.modes[0].error_3d_m.mean);
 }
 
 TEST(LidarNlos, MissingScanFileIsAnErrorAtMark) {

@@ -5,6 +5,7 @@
 #include "perception/skyplot.h"
 
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -185,6 +186,29 @@ TEST(Skyplot, PossibleBusMarksOnlyAWeakSignal) {
   c.ClassifyPossible({possible}, Sat(26, 8, 54, 20.0), profile, &los);
   EXPECT_EQ(los.state, LosState::kNearBoundary);
   o.possible.quantile = 1.5;
+  EXPECT_NE(o.Validate(), "");
+}
+
+// The pseudorange's word on a mark of the C/N0 rule: late by at least
+// min_excess_m, it stays NLOS; not late (a direct signal that faded), LOS
+// again, the residual in the reason.
+TEST(Skyplot, PossibleBusMarkNeedsALatePseudorange) {
+  LosOptions o;
+  o.possible.min_excess_m = 4.0;
+  const LosClassifier c(o);
+  const std::string weak = "possible bus 0 ray enters the box at 3.0 m and C/N0 38.0 <= 44.0 dB-Hz";
+  LineOfSight los{LosState::kNlos, weak};
+  EXPECT_TRUE(c.ConfirmPossible(12.5, &los));
+  EXPECT_EQ(los.state, LosState::kNlos);
+  EXPECT_EQ(los.reason, weak + " and pseudorange 12.5 >= 4.0 m late");
+  los = {LosState::kNlos, weak};
+  EXPECT_FALSE(c.ConfirmPossible(3.9, &los));
+  EXPECT_EQ(los.state, LosState::kLos);
+  EXPECT_EQ(los.reason, weak + " but pseudorange 3.9 < 4.0 m late: kept");
+  los = {LosState::kNlos, weak};
+  EXPECT_FALSE(c.ConfirmPossible(-8.0, &los)) << "early is not reflected either";
+  EXPECT_EQ(los.state, LosState::kLos);
+  o.possible.min_excess_m = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(o.Validate(), "");
 }
 
