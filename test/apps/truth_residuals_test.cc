@@ -8,7 +8,9 @@
 // 15 m, and almost none whose simulated error is under 2 m. A missing input
 // stops the script with a message naming the file. --cn0_fading measures
 // the simulator's C/N0 fading back: none on the plain log (0.7 dB of noise
-// within a pass, no memory), sigma 4 dB and 5 s on a log simulated with it.
+// within a pass, no memory), sigma 4 dB and 5 s on a log simulated with it;
+// there, --cn0_pseudorange_m takes most of the weak direct signals out of
+// the possible-bus rule's marks, and few of the reflected ones.
 #include <sys/wait.h>
 
 #include <cmath>
@@ -17,6 +19,7 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -154,6 +157,35 @@ TEST(TruthResiduals, OracleMarksAreTheSimulatedDelays) {
                 dir + "/solve_faded.txt"),
             0);
   fading(faded_out, "fading_4db.txt", &within, &lag1);
+  // --cn0_pseudorange_m: with the fading, the C/N0 rule calls about three in
+  // ten direct signals weak (590 of 1929); tested against the fix of the
+  // others, few of them are 4 m late (54), and most reflected ones stay (395
+  // of 405 weak).
+  ASSERT_EQ(Shell("python3 " + kScript + " " + faded_out + " ls --cn0_rule --cn0_pseudorange_m=4", dir + "/late.txt"),
+            0)
+      << skygraph::ReadWholeFile(dir + "/late.txt");
+  const std::string late = skygraph::ReadWholeFile(dir + "/late.txt");
+  const size_t second = late.find("late against the fix of the others");
+  ASSERT_NE(second, std::string::npos) << late;
+  const auto fields = [&](const std::string& row, size_t from) {  // the numbers after a row's label
+    const size_t at = late.find(row, from);
+    std::vector<double> v;
+    if (at == std::string::npos) return v;
+    std::istringstream line(late.substr(at + row.size(), late.find('\n', at) - at - row.size()));
+    for (double x; line >> x;) v.push_back(x);
+    return v;
+  };
+  const auto direct_weak = fields("|r| < 3 m (direct)", 0), direct_late = fields("|r| < 3 m (direct)", second);
+  const auto reflected_weak = fields("r > 15 m (reflected)", 0),
+             reflected_late = fields("r > 15 m (reflected)", second);
+  ASSERT_EQ(direct_weak.size(), 3u) << late;
+  ASSERT_EQ(direct_late.size(), 5u) << late;
+  ASSERT_EQ(reflected_weak.size(), 3u) << late;
+  ASSERT_EQ(reflected_late.size(), 5u) << late;
+  EXPECT_GE(direct_weak[2], 0.2) << late;  // the fading makes the C/N0 rule call many direct signals weak
+  EXPECT_LE(direct_late[2], direct_weak[2] / 4) << late;
+  EXPECT_GE(reflected_late[1], 0.9 * reflected_weak[1]) << late;
+  EXPECT_GE(direct_late[3], 0.9 * direct_weak[1]) << "nearly every weak signal tested: " << late;
   // Less the part of the fade that each pass's mean takes along, about sigma^2 2 tau / T.
   EXPECT_NEAR(within, std::sqrt(16.0 * (1.0 - 2.0 * 5.0 / 180.0) + 0.49), 0.5);
   EXPECT_NEAR(lag1, 16.0 * std::exp(-0.2) / (16.0 + 0.49), 0.1);
