@@ -52,9 +52,11 @@ class LidarMarks {
   int applied() const { return applied_; }             // satellite-epochs marked NLOS
   int epochs_served() const { return epochs_served_; }  // epochs a scan served
   int possible_applied() const { return marker_->possible_marks(); }  // of applied(): by a possible bus
-  // Satellite-epochs behind a possible bus with a weak C/N0 kept LOS as
-  // their pseudorange was not late, and those not tested (too few others).
-  int possible_kept_by_pseudorange() const { return marker_->possible_kept_by_pseudorange(); }
+  int near_boundary_applied() const { return marker_->near_boundary_marks(); }  // of applied(): near a boundary, by the signal
+  // Satellite-epochs with a weak C/N0 behind a possible bus or near a
+  // boundary kept LOS as their pseudorange was not late, and those not
+  // tested (no fix of the others).
+  int kept_by_pseudorange() const { return marker_->kept_by_pseudorange(); }
   int possible_untested() const { return marker_->possible_untested(); }
   int scans_detected() const { return marker_->scans_detected(); }
 

@@ -683,14 +683,22 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
   }
   Profile(*set);  // unless Observe has
   last_.los = classifier_.Classify(last_.buses_enu, last_.sats);
-  std::vector<size_t> marked;  // by a possible bus's C/N0 rule: indices into last_.sats
+  // Marked by the signal's C/N0 (behind a possible bus, or near a bus's
+  // boundary): indices into last_.sats, and which of them are a possible bus's.
+  std::vector<size_t> marked;
+  std::vector<bool> by_possible;
   for (size_t k = 0; k < last_.sats.size(); ++k) {
     if (classifier_.ClassifyPossible(last_.possible_enu, last_.sats[k], cn0_profile_, &last_.los[k])) {
       marked.push_back(k);
+      by_possible.push_back(true);
+      ++possible_marks_;
+    } else if (classifier_.ClassifyNearBoundary(last_.sats[k], cn0_profile_, &last_.los[k])) {
+      marked.push_back(k);
+      by_possible.push_back(false);
+      ++near_boundary_marks_;
     }
   }
   for (size_t k = 0; k < index.size(); ++k) set->meas[index[k]].los = last_.los[k];
-  possible_marks_ += static_cast<int>(marked.size());
   // The pseudorange's word on them: late (reflected) or not.
   if (!marked.empty() && classifier_.options().possible.pseudorange_check && residuals_) {
     std::vector<size_t> meas_index;
@@ -703,9 +711,9 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
         ++possible_untested_;
         continue;
       }
-      if (!classifier_.ConfirmPossible(residual[j], &los)) {
-        ++possible_kept_by_pseudorange_;
-        --possible_marks_;
+      if (!classifier_.ConfirmLate(residual[j], &los)) {
+        ++kept_by_pseudorange_;
+        --(by_possible[j] ? possible_marks_ : near_boundary_marks_);
       }
       set->meas[meas_index[j]].los = los;
     }

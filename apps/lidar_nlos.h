@@ -180,8 +180,11 @@ class LidarNlosMarker {
   // Satellite-epochs marked NLOS by a possible bus (and its weak C/N0, and
   // its late pseudorange where tested) so far.
   int possible_marks() const { return possible_marks_; }
-  // The pseudorange residuals of the satellites a possible bus's C/N0 rule
-  // marks (LosOptions::possible.pseudorange_check): given the epoch's set,
+  // Satellite-epochs near a bus's boundary marked NLOS by their weak C/N0
+  // (and late pseudorange where tested; LosOptions::near_boundary_by_signal).
+  int near_boundary_marks() const { return near_boundary_marks_; }
+  // The pseudorange residuals of the satellites the C/N0 rule marks (behind
+  // a possible bus, or near a boundary; LosOptions::possible.pseudorange_check): given the epoch's set,
   // its states written (the candidates NLOS), and the candidates' indices
   // into set.meas, one residual per candidate against the fix of the others
   // (core/consistency.h), NaN where it cannot be had. Without one set, the
@@ -190,7 +193,7 @@ class LidarNlosMarker {
   void SetResidualSource(ResidualSource source) { residuals_ = std::move(source); }
   // Of the satellite-epochs the C/N0 rule marked: kept LOS as their
   // pseudorange was not late; not tested (no residual).
-  int possible_kept_by_pseudorange() const { return possible_kept_by_pseudorange_; }
+  int kept_by_pseudorange() const { return kept_by_pseudorange_; }
   int possible_untested() const { return possible_untested_; }
   // Notes about the rig (an unknown --lidar_model, ...), for the programs to print.
   const std::vector<std::string>& warnings() const { return warnings_; }
@@ -249,7 +252,8 @@ class LidarNlosMarker {
   std::vector<std::string> warnings_;
   int epochs_without_heading_ = 0;
   int possible_marks_ = 0;
-  int possible_kept_by_pseudorange_ = 0;
+  int near_boundary_marks_ = 0;
+  int kept_by_pseudorange_ = 0;
   int possible_untested_ = 0;
   ResidualSource residuals_;
   std::optional<GpsTime> profiled_until_;  // the last epoch whose C/N0 is in cn0_profile_

@@ -52,6 +52,7 @@ nlohmann::ordered_json SummaryJson(const RunSummary& s) {
                 {"nav_records_skipped", s.nav_stats.records_skipped},
                 {"nlos_marks_applied", s.nlos_marks_applied},
                 {"nlos_marks_possible_bus", s.nlos_marks_possible_bus},
+                {"nlos_marks_near_boundary", s.nlos_marks_near_boundary},
                 {"nlos_possible_kept_by_pseudorange", s.nlos_possible_kept_by_pseudorange},
                 {"nlos_possible_untested", s.nlos_possible_untested},
                 {"nlos_marks_unmatched", s.nlos_marks_unmatched},

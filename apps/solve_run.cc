@@ -66,7 +66,8 @@ Status SolveRun::Finish(RunSummary* summary, InputFaults* faults) {
   }
   summary->nlos_marks_applied = listed.applied() + (lidar ? lidar->applied() : 0);
   summary->nlos_marks_possible_bus = lidar ? lidar->possible_applied() : 0;
-  summary->nlos_possible_kept_by_pseudorange = lidar ? lidar->possible_kept_by_pseudorange() : 0;
+  summary->nlos_marks_near_boundary = lidar ? lidar->near_boundary_applied() : 0;
+  summary->nlos_possible_kept_by_pseudorange = lidar ? lidar->kept_by_pseudorange() : 0;
   summary->nlos_possible_untested = lidar ? lidar->possible_untested() : 0;
   summary->nlos_marks_unmatched = listed.unmatched();
   summary->has_nlos_score = blocked != nullptr;

@@ -221,6 +221,27 @@ double Cn0Profile::Quantile(int lo, int hi, int n, double quantile) const {
   return (kBins - 0.5) * 0.25;
 }
 
+LosClassifier::Weak LosClassifier::WeakSignal(const SatDirection& s, const Cn0Profile& profile,
+                                              std::string* note) const {
+  const PossibleBusOptions& p = options_.possible;
+  double expected = 0.0, spread = 0.0;
+  if (!HasValue(s.cn0_dbhz)) {
+    *note = "no C/N0";
+    return Weak::kUnknown;
+  }
+  if (!profile.Expected(s.azel.elevation_rad, p.quantile, p.min_samples, &expected, p.spread_deg * kDegToRad,
+                        p.drop_sigmas > 0.0 ? &spread : nullptr)) {
+    *note = "the C/N0 of this elevation is not learned yet";
+    return Weak::kUnknown;
+  }
+  const double drop = std::max(p.drop_db, p.drop_sigmas * spread);
+  const std::string why =
+      drop > p.drop_db ? Fmt(" (%.1f dB: %.1f sigmas of a %.1f dB spread)", drop, p.drop_sigmas, spread) : "";
+  const bool weak = s.cn0_dbhz <= expected - drop;
+  *note = Fmt(weak ? "C/N0 %.1f <= %.1f dB-Hz" : "C/N0 %.1f > %.1f dB-Hz", s.cn0_dbhz, expected - drop) + why;
+  return weak ? Weak::kYes : Weak::kNo;
+}
+
 bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& s, const Cn0Profile& profile,
                                      LineOfSight* los) const {
   if (possible.empty() || los->state != LosState::kLos) return false;
@@ -228,32 +249,29 @@ bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const Sa
   for (size_t i = 0; i < possible.size(); ++i) {
     double t = 0.0;
     if (!possible[i].Intersect(Eigen::Vector3d::Zero(), d, &t)) continue;
-    const PossibleBusOptions& p = options_.possible;
-    double expected = 0.0, spread = 0.0;
     const std::string bus = "possible bus " + std::to_string(i);
-    if (!HasValue(s.cn0_dbhz)) {
-      los->reason = bus + " blocks the ray but no C/N0: kept";
-    } else if (!profile.Expected(s.azel.elevation_rad, p.quantile, p.min_samples, &expected, p.spread_deg * kDegToRad,
-                                 p.drop_sigmas > 0.0 ? &spread : nullptr)) {
-      los->reason = bus + " blocks the ray but the C/N0 of this elevation is not learned yet: kept";
-    } else {
-      const double drop = std::max(p.drop_db, p.drop_sigmas * spread);
-      const std::string why = drop > p.drop_db ? Fmt(" (%.1f dB: %.1f sigmas of a %.1f dB spread)", drop,
-                                                     p.drop_sigmas, spread)
-                                               : "";
-      if (s.cn0_dbhz <= expected - drop) {
-        *los = {LosState::kNlos, bus + Fmt(" ray enters the box at %.1f m and C/N0 %.1f <= %.1f dB-Hz", t, s.cn0_dbhz,
-                                           expected - drop) + why};
-        return true;
-      }
-      los->reason =
-          bus + Fmt(" blocks the ray but C/N0 %.1f > %.1f dB-Hz", s.cn0_dbhz, expected - drop) + why + ": kept";
+    std::string note;
+    if (WeakSignal(s, profile, &note) == Weak::kYes) {
+      *los = {LosState::kNlos, bus + Fmt(" ray enters the box at %.1f m and ", t) + note};
+      return true;
     }
+    los->reason = bus + " blocks the ray but " + note + ": kept";
   }
   return false;
 }
 
-bool LosClassifier::ConfirmPossible(double residual_m, LineOfSight* los) const {
+bool LosClassifier::ClassifyNearBoundary(const SatDirection& s, const Cn0Profile& profile, LineOfSight* los) const {
+  if (!options_.near_boundary_by_signal || los->state != LosState::kNearBoundary) return false;
+  std::string note;
+  if (WeakSignal(s, profile, &note) == Weak::kYes) {
+    *los = {LosState::kNlos, los->reason + " and " + note};
+    return true;
+  }
+  los->reason += " (" + note + ")";
+  return false;
+}
+
+bool LosClassifier::ConfirmLate(double residual_m, LineOfSight* los) const {
   const double min = options_.possible.min_excess_m;
   if (residual_m >= min) {
     los->reason += Fmt(" and pseudorange %.1f >= %.1f m late", residual_m, min);

@@ -94,6 +94,10 @@ struct LosOptions {
   PossibleBusOptions possible;
   double margin_deg = 0.5;      // geometric: angular margin of the near-boundary state, degrees
   bool geometric_snr = true;    // geometric: C/N0 >= paper.snr_threshold_dbhz behind a box is kept as LOS
+  // Near the boundary of a bus (either method), the signal decides: NLOS
+  // when the C/N0 is weak by the possible buses' rule (and, where the caller
+  // tests it, the pseudorange late); else near boundary, as without it.
+  bool near_boundary_by_signal = false;
   double edge_step_deg = 0.5;   // skyplot top-edge sampling step, degrees
   std::string Validate() const;
 };
@@ -145,14 +149,22 @@ class LosClassifier {
   // Returns whether it marked the satellite NLOS.
   bool ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& sat, const Cn0Profile& profile,
                         LineOfSight* los) const;
-  // A satellite ClassifyPossible marked, given its pseudorange residual
-  // against the fix of the others (metres): it stays NLOS when the residual
-  // is at least options().possible.min_excess_m, else it is LOS again, the
-  // residual noted in the reason. Returns whether it stays NLOS.
-  bool ConfirmPossible(double residual_m, LineOfSight* los) const;
+  // A satellite Classify found near the boundary of a bus (near_boundary_by_signal):
+  // NLOS when its signal is weak by the possible buses' C/N0 rule, else
+  // left near the boundary, the C/N0 noted. Returns whether it marked it.
+  bool ClassifyNearBoundary(const SatDirection& sat, const Cn0Profile& profile, LineOfSight* los) const;
+  // A satellite ClassifyPossible or ClassifyNearBoundary marked, given its
+  // pseudorange residual against the fix of the others (metres): it stays
+  // NLOS when the residual is at least options().possible.min_excess_m,
+  // else it is LOS again, the residual noted in the reason. Returns whether
+  // it stays NLOS.
+  bool ConfirmLate(double residual_m, LineOfSight* los) const;
   const LosOptions& options() const { return options_; }
 
  private:
+  // The possible buses' C/N0 rule: weak, not weak, or cannot tell; *note says why.
+  enum class Weak { kYes, kNo, kUnknown };
+  Weak WeakSignal(const SatDirection& s, const Cn0Profile& profile, std::string* note) const;
   LineOfSight Paper(const std::vector<Box3>& buses, const std::vector<SkyplotEdge>& edges, const SatDirection& s) const;
   LineOfSight Geometric(const std::vector<Box3>& buses, const SatDirection& s) const;
   LosOptions options_;

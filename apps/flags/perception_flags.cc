@@ -288,6 +288,11 @@ const FlagGroup<LosOptions>& LosFlags() {
                 "geometric NLOS method: a satellite whose ray enters a bus box but whose C/N0 is at least "
                 "--snr_threshold_dbhz is kept as LOS (Algorithm 2's SNR rule)",
                 &L::geometric_snr),
+          Field("nlos_near_boundary_by_signal",
+                "a satellite near the boundary of a bus (either method) is NLOS when its C/N0 is weak by the "
+                "possible buses' rule (--nlos_possible_drop_db, ...) and, with --nlos_possible_pseudorange_check, "
+                "its pseudorange late",
+                &L::near_boundary_by_signal),
           Field("nlos_possible_drop_db",
                 "possible bus: a satellite behind it only is NLOS when its C/N0 is this far below the expected "
                 "direct C/N0 of its elevation, dB",

@@ -189,6 +189,38 @@ TEST(Skyplot, PossibleBusMarksOnlyAWeakSignal) {
   EXPECT_NE(o.Validate(), "");
 }
 
+// Near a bus's boundary, the signal decides (near_boundary_by_signal): a
+// weak C/N0 for its elevation makes it NLOS, a strong one leaves it near
+// the boundary; off, or another state, nothing changes.
+TEST(Skyplot, NearBoundaryIsDecidedByTheSignal) {
+  LosOptions o;
+  o.possible.min_samples = 20;
+  Cn0Profile profile(o.possible.band_deg);
+  const SatDirection at = Sat(26, 8, 54);
+  for (int i = 0; i < 40; ++i) profile.Add(at.azel.elevation_rad, 44.0 + 0.05 * i);  // direct: 44-46 dB-Hz
+  const std::string edge = "bus 0 edge within 0.5 deg of the ray";
+  LineOfSight los{LosState::kNearBoundary, edge};
+  EXPECT_FALSE(LosClassifier(o).ClassifyNearBoundary(Sat(26, 8, 54, 30.0), profile, &los)) << "off by default";
+  EXPECT_EQ(los.state, LosState::kNearBoundary);
+  EXPECT_EQ(los.reason, edge);
+  o.near_boundary_by_signal = true;
+  const LosClassifier c(o);
+  EXPECT_TRUE(c.ClassifyNearBoundary(Sat(26, 8, 54, 30.0), profile, &los));
+  EXPECT_EQ(los.state, LosState::kNlos);
+  EXPECT_EQ(los.reason.rfind(edge + " and C/N0 30.0 <= ", 0), 0u) << los.reason;
+  los = {LosState::kNearBoundary, edge};
+  EXPECT_FALSE(c.ClassifyNearBoundary(Sat(26, 8, 54, 45.0), profile, &los));
+  EXPECT_EQ(los.state, LosState::kNearBoundary);
+  EXPECT_EQ(los.reason.rfind(edge + " (C/N0 45.0 > ", 0), 0u) << los.reason;
+  los = {LosState::kNearBoundary, edge};
+  EXPECT_FALSE(c.ClassifyNearBoundary(Sat(26, 8, 20, 30.0), profile, &los)) << "20 deg: nothing learned there";
+  EXPECT_EQ(los.state, LosState::kNearBoundary);
+  EXPECT_NE(los.reason.find("not learned"), std::string::npos) << los.reason;
+  los = {LosState::kLos, "clear of the buses"};
+  EXPECT_FALSE(c.ClassifyNearBoundary(Sat(26, 8, 54, 30.0), profile, &los));
+  EXPECT_EQ(los.reason, "clear of the buses");
+}
+
 // The pseudorange's word on a mark of the C/N0 rule: late by at least
 // min_excess_m, it stays NLOS; not late (a direct signal that faded), LOS
 // again, the residual in the reason.
@@ -198,15 +230,15 @@ TEST(Skyplot, PossibleBusMarkNeedsALatePseudorange) {
   const LosClassifier c(o);
   const std::string weak = "possible bus 0 ray enters the box at 3.0 m and C/N0 38.0 <= 44.0 dB-Hz";
   LineOfSight los{LosState::kNlos, weak};
-  EXPECT_TRUE(c.ConfirmPossible(12.5, &los));
+  EXPECT_TRUE(c.ConfirmLate(12.5, &los));
   EXPECT_EQ(los.state, LosState::kNlos);
   EXPECT_EQ(los.reason, weak + " and pseudorange 12.5 >= 4.0 m late");
   los = {LosState::kNlos, weak};
-  EXPECT_FALSE(c.ConfirmPossible(3.9, &los));
+  EXPECT_FALSE(c.ConfirmLate(3.9, &los));
   EXPECT_EQ(los.state, LosState::kLos);
   EXPECT_EQ(los.reason, weak + " but pseudorange 3.9 < 4.0 m late: kept");
   los = {LosState::kNlos, weak};
-  EXPECT_FALSE(c.ConfirmPossible(-8.0, &los)) << "early is not reflected either";
+  EXPECT_FALSE(c.ConfirmLate(-8.0, &los)) << "early is not reflected either";
   EXPECT_EQ(los.state, LosState::kLos);
   o.possible.min_excess_m = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(o.Validate(), "");
