@@ -214,6 +214,38 @@ TEST(Programs, SolveWritesSummaryJsonWithThePerceptionSettings) {
   EXPECT_EQ(ReadAll(again + "/wls_esf_ne.csv"), ReadAll(out + "/wls_esf_ne.csv"));
 }
 
+// skygraph_detect tests a possible bus's marks against the pseudorange as
+// skygraph_solve does (family seed 8139: a van beside a bumper LiDAR, a
+// fading receiver; LidarNlos.PossibleBusMarksNeedALatePseudorange):
+// fewer marks with the check, each undone one saying why.
+TEST(Programs, DetectTestsThePossibleBusMarksAgainstThePseudorange) {
+  const std::string log = Fresh("van_log");
+  ASSERT_EQ(Exec("skygraph_simulate", "--scenario=" + std::string(SKYGRAPH_SOURCE_DIR) +
+                                          "/config/scenarios/random_street.flags --seed=8139 --out=" + log)
+                .status,
+            0);
+  const auto nlos_marks = [](const std::string& dir, int* undone) {
+    std::istringstream in(ReadAll(dir + "/nlos.csv"));
+    int n = 0;
+    *undone = 0;
+    for (std::string line; std::getline(in, line);) {
+      n += line.find(",nlos,") != std::string::npos;
+      *undone += line.find(",los,") != std::string::npos && line.find(" m late: kept") != std::string::npos;
+    }
+    return n;
+  };
+  const std::string with = Fresh("van_detect"), without = Fresh("van_detect_cn0");
+  ASSERT_EQ(Exec("skygraph_detect", "--input=" + log + " --out=" + with).status, 0);
+  ASSERT_EQ(Exec("skygraph_detect", "--input=" + log + " --out=" + without + " --nlos_possible_pseudorange_check=false")
+                .status,
+            0);
+  int undone = 0, undone_without = 0;
+  const int marks = nlos_marks(with, &undone), marks_without = nlos_marks(without, &undone_without);
+  EXPECT_GE(marks_without - marks, 30) << marks_without << " -> " << marks;
+  EXPECT_EQ(undone, marks_without - marks);
+  EXPECT_EQ(undone_without, 0);
+}
+
 // A bus classifier that accepts no bus, given to each program, removes every
 // LiDAR mark: the perception flags are passed on, not only echoed.
 TEST(Programs, PerceptionFlagsReachSolveDetectAndExperiment) {
