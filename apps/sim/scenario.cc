@@ -533,8 +533,21 @@ std::string ScenarioOptions::Validate() const {
     if (s != "G" && s != "C" && s != "E") return Where("systems") + "--systems=" + systems + ": expected G, C and/or E";
   }
   if (route.size() < 2) return Where("route") + "--route: expected at least two waypoints";
-  for (size_t i = 1; i < route.size(); ++i) {
+  // The scene is a street in the local frame of the origin, and its building
+  // rows are laid along the whole route: a route beyond that frame (or of
+  // 1e29 m, found by fuzz_scenario: rows of 1e28 buildings) is refused.
+  double length_m = 0.0;
+  for (size_t i = 0; i < route.size(); ++i) {
+    if (!route[i].allFinite() || route[i].cwiseAbs().maxCoeff() > kMaxRouteExtent_m) {
+      return Where("route") + "--route: waypoint " + std::to_string(i + 1) + " (" + Num(route[i].x()) + "," +
+             Num(route[i].y()) + ") is more than " + Num(kMaxRouteExtent_m) + " m from the origin";
+    }
+    if (i == 0) continue;
     if ((route[i] - route[i - 1]).norm() < 1.0) return Where("route") + "--route: waypoints closer than 1 m";
+    length_m += (route[i] - route[i - 1]).norm();
+  }
+  if (length_m > kMaxRouteLength_m) {
+    return Where("route") + "--route: " + Num(length_m) + " m long, more than " + Num(kMaxRouteLength_m) + " m";
   }
   for (const Stop& s : rig_stops) {
     if (s.duration_s <= 0.0 || s.start_s < 0.0) return Where("rig_stops") + "--rig_stops: stops need start >= 0 and duration > 0";

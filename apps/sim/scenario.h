@@ -109,6 +109,12 @@ struct FamilyOptions {
   Interval start_gps_tow_s{0.0, 601200.0};      // first epoch, drawn in whole seconds of the week
 };
 
+// The route's bounds (ScenarioOptions::Validate): every waypoint within
+// kMaxRouteExtent_m of the origin in east and north, the route at most
+// kMaxRouteLength_m long (a street scene in the origin's local frame).
+inline constexpr double kMaxRouteExtent_m = 20000.0;
+inline constexpr double kMaxRouteLength_m = 50000.0;
+
 struct ScenarioOptions {
   std::string name = "scenario";
   std::string source;  // file it was read from ("" when built in code)
@@ -127,7 +133,7 @@ struct ScenarioOptions {
   std::string systems = "G,C";  // constellations written to obs.rnx: G, C, E
   std::string nav;              // a real RINEX navigation file; "" builds the synthetic constellation
 
-  // Route (ENU east,north waypoints, metres) and the rig moving on it.
+  // Route (ENU east,north waypoints, metres, within kMaxRouteExtent_m) and the rig moving on it.
   std::vector<Eigen::Vector2d> route{{-100.0, 0.0}, {100.0, 0.0}};
   double rig_along_m = 100.0;        // initial position of the LiDAR along the route, metres
   double rig_lateral_m = 0.0;        // metres left of the route

@@ -158,6 +158,9 @@ TEST(Scenario, OtherImpossibleSettingsFail) {
       {"--multipath_amplitude=1.5\n", "must be in [0, 1)"},
       {"--systems=G,R\n", "expected G, C and/or E"},
       {"--pedestrian=100,30\n", "--pedestrian: inside building"},
+      // fuzz_scenario's out-of-memory: building rows along a route of 1e29 m.
+      {"--route=-76.6,64.3;76.6,-1.1e29\n", "--route: waypoint 2 (76.6,-1.1e+29) is more than 20000 m from the origin"},
+      {"--route=0,0;19000,0;-19000,0;19000,0\n", "--route: 95000 m long, more than 50000 m"},
   };
   for (const auto& c : cases) {
     auto o = ReadScenarioFile(WriteScenario("impossible.flags", c.line));
