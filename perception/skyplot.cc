@@ -221,25 +221,24 @@ double Cn0Profile::Quantile(int lo, int hi, int n, double quantile) const {
   return (kBins - 0.5) * 0.25;
 }
 
-LosClassifier::Weak LosClassifier::WeakSignal(const SatDirection& s, const Cn0Profile& profile,
-                                              std::string* note) const {
+bool LosClassifier::WeakSignal(const SatDirection& s, const Cn0Profile& profile, std::string* note) const {
   const PossibleBusOptions& p = options_.possible;
   double expected = 0.0, spread = 0.0;
   if (!HasValue(s.cn0_dbhz)) {
     *note = "no C/N0";
-    return Weak::kUnknown;
+    return false;
   }
   if (!profile.Expected(s.azel.elevation_rad, p.quantile, p.min_samples, &expected, p.spread_deg * kDegToRad,
                         p.drop_sigmas > 0.0 ? &spread : nullptr)) {
     *note = "the C/N0 of this elevation is not learned yet";
-    return Weak::kUnknown;
+    return false;
   }
   const double drop = std::max(p.drop_db, p.drop_sigmas * spread);
   const std::string why =
       drop > p.drop_db ? Fmt(" (%.1f dB: %.1f sigmas of a %.1f dB spread)", drop, p.drop_sigmas, spread) : "";
   const bool weak = s.cn0_dbhz <= expected - drop;
   *note = Fmt(weak ? "C/N0 %.1f <= %.1f dB-Hz" : "C/N0 %.1f > %.1f dB-Hz", s.cn0_dbhz, expected - drop) + why;
-  return weak ? Weak::kYes : Weak::kNo;
+  return weak;
 }
 
 bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& s, const Cn0Profile& profile,
@@ -251,7 +250,7 @@ bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const Sa
     if (!possible[i].Intersect(Eigen::Vector3d::Zero(), d, &t)) continue;
     const std::string bus = "possible bus " + std::to_string(i);
     std::string note;
-    if (WeakSignal(s, profile, &note) == Weak::kYes) {
+    if (WeakSignal(s, profile, &note)) {
       *los = {LosState::kNlos, bus + Fmt(" ray enters the box at %.1f m and ", t) + note};
       return true;
     }
@@ -263,7 +262,7 @@ bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const Sa
 bool LosClassifier::ClassifyNearBoundary(const SatDirection& s, const Cn0Profile& profile, LineOfSight* los) const {
   if (!options_.near_boundary_by_signal || los->state != LosState::kNearBoundary) return false;
   std::string note;
-  if (WeakSignal(s, profile, &note) == Weak::kYes) {
+  if (WeakSignal(s, profile, &note)) {
     *los = {LosState::kNlos, los->reason + " and " + note};
     return true;
   }

@@ -162,9 +162,9 @@ class LosClassifier {
   const LosOptions& options() const { return options_; }
 
  private:
-  // The possible buses' C/N0 rule: weak, not weak, or cannot tell; *note says why.
-  enum class Weak { kYes, kNo, kUnknown };
-  Weak WeakSignal(const SatDirection& s, const Cn0Profile& profile, std::string* note) const;
+  // The possible buses' C/N0 rule: weak for its elevation (false also when
+  // it cannot tell: no C/N0, the elevation not learned); *note says why.
+  bool WeakSignal(const SatDirection& s, const Cn0Profile& profile, std::string* note) const;
   LineOfSight Paper(const std::vector<Box3>& buses, const std::vector<SkyplotEdge>& edges, const SatDirection& s) const;
   LineOfSight Geometric(const std::vector<Box3>& buses, const SatDirection& s) const;
   LosOptions options_;

@@ -264,8 +264,12 @@ def cn0_rule(sats, rows, drop_db, drop_sigmas, at_fix=None, late_m=None, quantil
         return
     # The second test: each epoch's weak signals against the fix of the others.
     late, tested, untested = {}, set(), 0
+    weak_at = collections.defaultdict(set)  # epoch -> its weak satellites
+    for (t, sat), w in weak.items():
+        if w:
+            weak_at[t].add(sat)
     for t in sorted(at_fix):
-        candidates = {sat for (tt, sat), w in weak.items() if tt == t and w}
+        candidates = weak_at[t]
         if not candidates:
             continue
         r = others_fix_residuals(at_fix[t], candidates)

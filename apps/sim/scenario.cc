@@ -543,8 +543,9 @@ std::string ScenarioOptions::Validate() const {
              Num(route[i].y()) + ") is more than " + Num(kMaxRouteExtent_m) + " m from the origin";
     }
     if (i == 0) continue;
-    if ((route[i] - route[i - 1]).norm() < 1.0) return Where("route") + "--route: waypoints closer than 1 m";
-    length_m += (route[i] - route[i - 1]).norm();
+    const double segment_m = (route[i] - route[i - 1]).norm();
+    if (segment_m < 1.0) return Where("route") + "--route: waypoints closer than 1 m";
+    length_m += segment_m;
   }
   if (length_m > kMaxRouteLength_m) {
     return Where("route") + "--route: " + Num(length_m) + " m long, more than " + Num(kMaxRouteLength_m) + " m";
