@@ -82,6 +82,7 @@ std::string TrackerOptions::Validate() const {
   }
   if (!(ego_hidden_keep_s >= 0.0)) return "tracker: ego_hidden_keep_s must be >= 0";
   if (!(lateral_speed_sigma_mps > 0.0)) return "tracker: lateral_speed_sigma_mps must be > 0";
+  if (!(rest_speed_mps >= 0.0)) return "tracker: rest_speed_mps must be >= 0";
   return "";
 }
 
@@ -156,7 +157,14 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
   // Tracks not detected as a bus: what do the rays into them say?
   std::vector<bool> gone(tracks_.size(), false), ego_hidden(tracks_.size(), false);
   for (size_t i = 0; i < tracks_.size(); ++i) {
-    if (track_used[i] || !look) continue;
+    if (track_used[i]) continue;
+    Track& held = tracks_[i];
+    if (held.state.tail<2>().norm() < options_.rest_speed_mps) {
+      held.state.tail<2>().setZero();
+      held.cov.topRightCorner<2, 2>().setZero();
+      held.cov.bottomLeftCorner<2, 2>().setZero();
+    }
+    if (!look) continue;
     const RayEvidence e = look(tracks_[i].box);
     const int reached = e.face + e.through;
     ego_hidden[i] = reached == 0 && e.probes > 0 && 2 * e.shadowed >= e.probes;

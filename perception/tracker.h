@@ -79,6 +79,12 @@ struct TrackerOptions {
   // constant-velocity model in x, y alone.
   bool along_heading = true;
   double lateral_speed_sigma_mps = 0.3;
+  // A track not detected in a scan whose speed is below this is held at rest
+  // (its velocity set to zero) until it is detected again: a parked bus's
+  // velocity estimate is a few tenths of a m/s of its box's jitter, which a
+  // bus held while hidden (behind the car's body) would otherwise drift by.
+  // 0: off.
+  double rest_speed_mps = 0.5;
   // The longest a track lives after its last detection, seconds.
   double LongestLife_s() const;
   std::string Validate() const;

@@ -268,6 +268,10 @@ const FlagGroup<TrackerOptions>& TrackerFlags() {
                 &T::along_heading),
           Field("track_lateral_speed_sigma_mps", "... with this velocity uncertainty across it, m/s",
                 &T::lateral_speed_sigma_mps),
+          Field("track_rest_speed_mps",
+                "a track not detected in a scan whose speed is below this is held at rest until detected again, m/s "
+                "(0: off)",
+                &T::rest_speed_mps),
       });
   return group;
 }

@@ -203,6 +203,50 @@ TEST(Tracker, TrackHiddenByTheVehicleItselfIsKeptLonger) {
   EXPECT_NE(o.Validate(), "");
 }
 
+// A parked bus that a passing car's body then hides (seed 62 of the random
+// family: the held box ran 0.3 m/s ahead of the bus, 3.4 m off after 10 s):
+// its detected centre creeps 0.03 m a scan along it for its last second
+// (the extended centre of a face going into the car's shadow), which the
+// filter takes for a few tenths of a m/s. Held at rest once it is no longer
+// detected, it stays where it was last seen; without the rule it drifts.
+// A moving bus (5 m/s) is held on its velocity either way.
+TEST(Tracker, SlowHeldTrackIsHeldAtRest) {
+  const auto ego_shadow = [](const Box3&) {
+    RayEvidence e;
+    e.probes = 9;
+    e.shadowed = 9;
+    return e;
+  };
+  const auto held_at = [&](double rest_speed_mps, double speed_mps, double* speed_estimate) {
+    TrackerOptions o;
+    o.rest_speed_mps = rest_speed_mps;
+    EXPECT_EQ(o.Validate(), "");
+    BusTracker tracker(o);
+    double x = 0.0;
+    for (int k = 0; k <= 30; ++k) {
+      x = speed_mps * 0.1 * k + (k > 20 ? 0.03 * (k - 20) : 0.0);
+      tracker.Update(0.1 * k, {Seen(x, 4.0)}, Hidden);
+    }
+    *speed_estimate = tracker.tracks().at(0).state.tail<2>().norm();
+    for (int k = 31; k <= 80; ++k) tracker.Update(0.1 * k, {}, ego_shadow);  // 5 s behind the car's body
+    EXPECT_EQ(tracker.tracks().size(), 1u);
+    return tracker.Predict(8.0).at(0).center_m.x() - (x + speed_mps * 5.0);  // off where the bus is
+  };
+  double v_parked = 0.0, v_moving = 0.0;
+  const double off_default = held_at(0.5, 0.0, &v_parked);
+  EXPECT_GT(v_parked, 0.1);  // the creep, taken for speed
+  EXPECT_LT(v_parked, 0.5);
+  EXPECT_NEAR(off_default, 0.0, 0.15);
+  const double off_off = held_at(0.0, 0.0, &v_parked);
+  EXPECT_GT(std::abs(off_off), 0.5);  // rest_speed_mps = 0: the plain constant-velocity drift
+  const double moving_default = held_at(0.5, 5.0, &v_moving), moving_off = held_at(0.0, 5.0, &v_moving);
+  EXPECT_GT(v_moving, 4.5);
+  EXPECT_DOUBLE_EQ(moving_default, moving_off);  // (its creep, 0.3 m/s more, carried 5 s: 1.5 m either way)
+  TrackerOptions bad;
+  bad.rest_speed_mps = -1.0;
+  EXPECT_NE(bad.Validate(), "");
+}
+
 // A bumper LiDAR's footprint (the car behind the sensor): a box beside the
 // car behind it is in its shadow, one ahead is not; a footprint around the
 // sensor itself tells nothing.
