@@ -130,7 +130,9 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
   } else if (side_ok && view.CutEnds() == 1) {
     d.why_not = Out("length", b.length_m, "<", o.cut_min_length_m) + " with one end cut";
     d.possible = o.possible_min_length_m > 0.0 && b.length_m >= o.possible_min_length_m &&
-                 (view.top == Cut::kTopBeam || tall) && view.under == ClusterView::Under::kOpen;
+                 (view.top == Cut::kTopBeam || tall) &&
+                 (view.under == ClusterView::Under::kOpen ||
+                  (o.possible_near_face && view.under == ClusterView::Under::kUnknown && view.bottom == Cut::kLowestBeam));
     if (d.possible) d.why_not += " (possible: a truck could look the same)";
   } else {
     d.why_not = Out("length", b.length_m, "<", o.min_length_m);

@@ -28,7 +28,10 @@
 // Possible (not a bus, issue 8): a face compatible with a bus whose one end
 // is cut and whose top is cut by the top beam (or tall), but shorter than
 // cut_min_length_m, at least possible_min_length_m long, with the road seen
-// under it (a vehicle on wheels, not a wall behind parked cars): a bus whose rear
+// under it (a vehicle on wheels, not a wall behind parked cars), or, with
+// possible_near_face (off by default), a face so near that its bottom is cut by the lowest
+// beam (no ray passes under it, so the road cannot be seen there; a wall
+// behind parked cars has its bottom cut by the cars instead): a bus whose rear
 // the sensor's own vehicle or a car in front hides looks the same as a box
 // truck or a van with an end hidden. Its extended box is kept apart: a
 // satellite behind it only is marked NLOS when its signal says so too
@@ -59,6 +62,7 @@ struct BusClassOptions {
   double size_tolerance_m = 0.3;  // a measured extent is its value within this, metres
   double cut_min_length_m = 8.5;  // "cut side": the seen length when one end is cut, metres (0: off)
   double possible_min_length_m = 3.5;  // "possible": the seen length when one end is cut, metres (0: off)
+  bool possible_near_face = false;     // "possible" also when the lowest beam cuts the bottom (no road seen under)
   // "End-on": tall_min_height_m = 0 turns it off.
   double tall_min_height_m = 3.8;   // metres above the ground
   double tall_min_width_m = 2.2;    // metres

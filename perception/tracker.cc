@@ -68,6 +68,29 @@ RayEvidence LookInto(const Points& points, const Box3& box, double face_margin_m
   return e;
 }
 
+double FootprintOverlap(const Box3& a, const Box3& b) {
+  const auto area = [](const Box3& x) { return x.half_extent_m.x() * x.half_extent_m.y(); };
+  const Box3& small = area(a) <= area(b) ? a : b;
+  const Box3& large = &small == &a ? b : a;
+  const Eigen::Vector2d su = small.axes.col(0).head<2>(), sv = small.axes.col(1).head<2>();
+  Eigen::Vector2d lu = large.axes.col(0).head<2>(), lv = large.axes.col(1).head<2>();
+  if (!(su.norm() > 1e-9 && sv.norm() > 1e-9 && lu.norm() > 1e-9 && lv.norm() > 1e-9)) return 0.0;
+  lu.normalize();
+  lv.normalize();
+  constexpr int kU = 21, kV = 7;
+  int inside = 0;
+  for (int i = 0; i < kU; ++i) {
+    for (int j = 0; j < kV; ++j) {
+      const double fu = (i + 0.5) / kU * 2.0 - 1.0, fv = (j + 0.5) / kV * 2.0 - 1.0;
+      const Eigen::Vector2d p = small.center_m.head<2>() + fu * small.half_extent_m.x() * su.normalized() +
+                                fv * small.half_extent_m.y() * sv.normalized();
+      const Eigen::Vector2d d = p - large.center_m.head<2>();
+      inside += std::abs(d.dot(lu)) <= large.half_extent_m.x() && std::abs(d.dot(lv)) <= large.half_extent_m.y();
+    }
+  }
+  return static_cast<double>(inside) / (kU * kV);
+}
+
 std::string TrackerOptions::Validate() const {
   if (!(gate_m > 0.0)) return "tracker: gate_m must be > 0";
   if (!(max_unseen_s >= 0.0 && max_hidden_s >= 0.0)) return "tracker: max_unseen_s and max_hidden_s must be >= 0";
@@ -83,6 +106,7 @@ std::string TrackerOptions::Validate() const {
   if (!(ego_hidden_keep_s >= 0.0)) return "tracker: ego_hidden_keep_s must be >= 0";
   if (!(lateral_speed_sigma_mps > 0.0)) return "tracker: lateral_speed_sigma_mps must be > 0";
   if (!(rest_speed_mps >= 0.0)) return "tracker: rest_speed_mps must be >= 0";
+  if (!(max_overlap >= 0.0 && max_overlap <= 1.0)) return "tracker: max_overlap must be in [0, 1]";
   return "";
 }
 
@@ -205,6 +229,23 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     t.last_bus_s = t.last_seen_s = t_s;
     t.hits = 1;
     tracks_.push_back(t);
+  }
+  // Two tracks of one bus: the one detected longer ago goes.
+  if (options_.max_overlap > 0.0 && tracks_.size() > 1) {
+    std::vector<bool> drop(tracks_.size(), false);
+    for (size_t i = 0; i < tracks_.size(); ++i) {
+      for (size_t j = i + 1; j < tracks_.size() && !drop[i]; ++j) {
+        if (drop[j] || FootprintOverlap(tracks_[i].box, tracks_[j].box) < options_.max_overlap) continue;
+        const Track &a = tracks_[i], &b = tracks_[j];
+        const bool a_older = a.last_bus_s != b.last_bus_s ? a.last_bus_s < b.last_bus_s : a.hits < b.hits;
+        drop[a_older ? i : j] = true;
+      }
+    }
+    size_t n = 0;
+    for (size_t i = 0; i < tracks_.size(); ++i) {
+      if (!drop[i]) tracks_[n++] = tracks_[i];
+    }
+    tracks_.resize(n);
   }
 }
 

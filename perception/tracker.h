@@ -85,10 +85,20 @@ struct TrackerOptions {
   // bus held while hidden (behind the car's body) would otherwise drift by.
   // 0: off.
   double rest_speed_mps = 0.5;
+  // Two buses cannot stand in one place: of two tracks whose footprints
+  // overlap by at least this fraction of the smaller one's, the one detected
+  // longer ago (then: with fewer detections) is dropped. A track whose box
+  // jumped beyond the gate (its extension flipped, a face joined) starts
+  // again beside its old self, which its bus's face then keeps "seen". 0: off.
+  double max_overlap = 0.3;
   // The longest a track lives after its last detection, seconds.
   double LongestLife_s() const;
   std::string Validate() const;
 };
+
+// The fraction of the smaller footprint (the boxes' horizontal rectangles)
+// that the other covers, sampled on a 21 x 7 grid over the smaller one.
+double FootprintOverlap(const Box3& a, const Box3& b);
 
 // What a scan's returns say about a predicted box: along the rays that
 // enter it, returns in front of it (something nearer hides it), at its near

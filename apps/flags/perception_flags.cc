@@ -139,6 +139,10 @@ const FlagGroup<BusClassOptions>& BusClassFlags() {
                 "possible bus: a shorter face with one end cut and its top cut is kept apart from this seen length "
                 "(a truck could look the same); its satellites are NLOS only with a weak C/N0, metres (0: off)",
                 &B::possible_min_length_m),
+          Field("bus_possible_near_face",
+                "possible bus also when the face is so near that the lowest beam cuts its bottom (no ray passes under "
+                "it to show the road)",
+                &B::possible_near_face),
           Field("bus_tall_min_height_m",
                 "end-on or occluded bus: a shorter box is a bus when its measured height reaches this, metres "
                 "(0: off)",
@@ -272,6 +276,10 @@ const FlagGroup<TrackerOptions>& TrackerFlags() {
                 "a track not detected in a scan whose speed is below this is held at rest until detected again, m/s "
                 "(0: off)",
                 &T::rest_speed_mps),
+          Field("track_max_overlap",
+                "of two tracks whose footprints overlap by at least this fraction of the smaller one's, the one "
+                "detected longer ago is dropped (0: off)",
+                &T::max_overlap),
       });
   return group;
 }

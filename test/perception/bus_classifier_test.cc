@@ -127,7 +127,21 @@ TEST(BusClassifier, AShortCutFaceWithItsTopCutIsAPossibleBusOnly) {
   EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, ends_seen, o, -1, -1).possible);
   ClusterView under_unknown = v;  // a wall behind parked cars shows no road under it
   under_unknown.under = ClusterView::Under::kUnknown;
+  under_unknown.bottom = Cut::kOccluder;  // ... its bottom cut by the cars
   EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, under_unknown, o, -1, -1).possible);
+  // A face so near that the lowest beam cuts its bottom (a bus 1.2 m beside
+  // a bumper LiDAR): no ray passes under it, so the road cannot be seen.
+  ClusterView near_face = under_unknown;
+  near_face.bottom = Cut::kLowestBeam;
+  EXPECT_FALSE(o.possible_near_face);  // off by default
+  EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, near_face, o, -1, -1).possible);
+  BusClassOptions near = o;
+  near.possible_near_face = true;
+  EXPECT_TRUE(ClassifyBus(six, 3000, 0.0, near_face, near, -1, -1).possible);
+  EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, under_unknown, near, -1, -1).possible);  // the cars cut it, not the beam
+  ClusterView near_wall = near_face;  // ... but a face going on down into the road is a wall
+  near_wall.under = ClusterView::Under::kClosed;
+  EXPECT_FALSE(ClassifyBus(six, 3000, 0.0, near_wall, near, -1, -1).possible);
   ClusterView top_seen = v;
   top_seen.top = Cut::kNone;
   EXPECT_FALSE(ClassifyBus(Box(6.0, 0.1, 3.0), 3000, 0.0, top_seen, o, -1, -1).possible);

@@ -247,6 +247,51 @@ TEST(Tracker, SlowHeldTrackIsHeldAtRest) {
   EXPECT_NE(bad.Validate(), "");
 }
 
+TEST(Tracker, FootprintOverlapIsTheSmallerFootprintsCoveredFraction) {
+  EXPECT_NEAR(FootprintOverlap(Bus(0.0, 4.0), Bus(0.0, 4.0)), 1.0, 1e-12);
+  EXPECT_NEAR(FootprintOverlap(Bus(0.0, 4.0), Bus(6.4, 4.0)), 0.5, 0.05);   // half a bus along
+  EXPECT_NEAR(FootprintOverlap(Bus(0.0, 4.0), Bus(0.0, 5.25)), 0.5, 0.08);  // half a bus across
+  EXPECT_EQ(FootprintOverlap(Bus(0.0, 4.0), Bus(0.0, 6.6)), 0.0);           // side by side, 0.1 m apart
+  EXPECT_EQ(FootprintOverlap(Bus(0.0, 4.0), Bus(13.0, 4.0)), 0.0);          // nose to tail
+  Box3 across = Bus(0.0, 4.0);
+  across.axes.col(0) = Eigen::Vector3d::UnitY();
+  across.axes.col(1) = -Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(FootprintOverlap(Bus(0.0, 4.0), across), 2.5 / 12.8, 0.06);  // a cross: the band of the width
+  Box3 car = Bus(0.0, 4.0);
+  car.half_extent_m = Eigen::Vector3d(2.3, 0.9, 0.7);
+  EXPECT_NEAR(FootprintOverlap(car, Bus(0.0, 4.0)), 1.0, 1e-12);  // a small box inside: all of it
+}
+
+// A bus seen for a second whose extended box then jumps 4 m along it (a
+// face joined across a shadow, an extension flipped): beyond the 3 m gate,
+// the detection starts a second track, and the old one, kept by the bus's
+// face at its predicted box, stands half over the new one. Two buses cannot
+// stand in one place: the track detected longer ago goes.
+TEST(Tracker, TwoTracksOfOneBusAreOne) {
+  const auto face = [](const Box3&) { return RayEvidence{0, 50, 0}; };
+  const auto run = [&](double max_overlap) {
+    TrackerOptions o;
+    o.max_overlap = max_overlap;
+    EXPECT_EQ(o.Validate(), "");
+    BusTracker tracker(o);
+    for (int k = 0; k <= 10; ++k) tracker.Update(0.1 * k, {Seen(0.0, 4.0)}, face);
+    for (int k = 11; k <= 20; ++k) tracker.Update(0.1 * k, {Seen(4.0, 4.0)}, face);
+    return tracker;
+  };
+  const BusTracker off = run(0.0), on = run(0.3);
+  EXPECT_EQ(off.tracks().size(), 2u);  // the ghost at x = 0 and the bus at x = 4
+  ASSERT_EQ(on.tracks().size(), 1u);
+  EXPECT_NEAR(on.tracks()[0].state.x(), 4.0, 0.05);
+  EXPECT_EQ(on.tracks()[0].id, 1);
+  // Two buses side by side (a lane apart) are two tracks.
+  BusTracker pair{TrackerOptions()};
+  for (int k = 0; k <= 10; ++k) pair.Update(0.1 * k, {Seen(0.0, 4.0), Seen(3.0, 7.2)}, face);
+  EXPECT_EQ(pair.tracks().size(), 2u);
+  TrackerOptions bad;
+  bad.max_overlap = 1.5;
+  EXPECT_NE(bad.Validate(), "");
+}
+
 // A bumper LiDAR's footprint (the car behind the sensor): a box beside the
 // car behind it is in its shadow, one ahead is not; a footprint around the
 // sensor itself tells nothing.
