@@ -45,6 +45,14 @@ SLOW_TESTS+='|Report\.TableTwoEqualsSummaryJson'
 # (Programs.*, ImportTest.*), the backward pass in
 # LidarNlos.BackwardPassMarksABusSeenOnlyAfterTheEpoch.
 SLOW_TESTS+='|LidarNlos\.SolveRunMarksFromLaterScansWithTheLag'
+# The sixth: the CI run of main 6b63f7e, its compiler cache cold, took
+# 27 min 59 s; its slowest sanitized tests were the end-to-end runs of the
+# possible buses (69, 43 and 34 s: scenes simulated and solved, or detected,
+# with and without the pseudorange check). The possible-bus decision stays
+# under the sanitizers in Skyplot.PossibleBus* (the C/N0 drop, the
+# pseudorange check) and in every solve and detect test with LiDAR marks.
+SLOW_TESTS+='|Programs\.DetectTestsThePossibleBusMarksAgainstThePseudorange'
+SLOW_TESTS+='|LidarNlos\.(PossibleBusMarksNeedALatePseudorange|PossibleBusesLearnTheCn0OfTheEpochsReadAhead)'
 exclude=(-E "$SLOW_TESTS")
 options=()
 for arg in "$@"; do
