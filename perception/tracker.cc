@@ -72,9 +72,11 @@ double FootprintOverlap(const Box3& a, const Box3& b) {
   const auto area = [](const Box3& x) { return x.half_extent_m.x() * x.half_extent_m.y(); };
   const Box3& small = area(a) <= area(b) ? a : b;
   const Box3& large = &small == &a ? b : a;
-  const Eigen::Vector2d su = small.axes.col(0).head<2>(), sv = small.axes.col(1).head<2>();
+  Eigen::Vector2d su = small.axes.col(0).head<2>(), sv = small.axes.col(1).head<2>();
   Eigen::Vector2d lu = large.axes.col(0).head<2>(), lv = large.axes.col(1).head<2>();
   if (!(su.norm() > 1e-9 && sv.norm() > 1e-9 && lu.norm() > 1e-9 && lv.norm() > 1e-9)) return 0.0;
+  su.normalize();
+  sv.normalize();
   lu.normalize();
   lv.normalize();
   constexpr int kU = 21, kV = 7;
@@ -82,8 +84,8 @@ double FootprintOverlap(const Box3& a, const Box3& b) {
   for (int i = 0; i < kU; ++i) {
     for (int j = 0; j < kV; ++j) {
       const double fu = (i + 0.5) / kU * 2.0 - 1.0, fv = (j + 0.5) / kV * 2.0 - 1.0;
-      const Eigen::Vector2d p = small.center_m.head<2>() + fu * small.half_extent_m.x() * su.normalized() +
-                                fv * small.half_extent_m.y() * sv.normalized();
+      const Eigen::Vector2d p =
+          small.center_m.head<2>() + fu * small.half_extent_m.x() * su + fv * small.half_extent_m.y() * sv;
       const Eigen::Vector2d d = p - large.center_m.head<2>();
       inside += std::abs(d.dot(lu)) <= large.half_extent_m.x() && std::abs(d.dot(lv)) <= large.half_extent_m.y();
     }
