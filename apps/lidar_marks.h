@@ -58,6 +58,7 @@ class LidarMarks {
   // tested (no fix of the others).
   int kept_by_pseudorange() const { return marker_->kept_by_pseudorange(); }
   int possible_untested() const { return marker_->possible_untested(); }
+  int strong_late_marks() const { return marker_->strong_late_marks(); }
   int scans_detected() const { return marker_->scans_detected(); }
 
  private:

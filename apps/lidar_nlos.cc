@@ -701,13 +701,30 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
   for (size_t k = 0; k < index.size(); ++k) set->meas[index[k]].los = last_.los[k];
   // The pseudorange's word on them: late (reflected) or not.
   if (!marked.empty() && classifier_.options().possible.pseudorange_check && residuals_) {
-    std::vector<size_t> meas_index;
+    std::vector<size_t> meas_index, suspects;
     for (size_t k : marked) meas_index.push_back(index[k]);
-    const std::vector<double> residual = residuals_(*set, meas_index);
+    for (size_t k = 0; k < last_.sats.size(); ++k) {
+      if (last_.los[k].state == LosState::kLos && perception::LosClassifier::PossibleBlocks(last_.possible_enu, last_.sats[k])) {
+        suspects.push_back(index[k]);
+      }
+    }
+    const LidarNlosMarker::Residuals fix = residuals_(*set, meas_index, suspects);
+    const std::vector<double>& residual = fix.candidates;
+    for (size_t j = 0; j < suspects.size() && j < fix.suspects.size(); ++j) {
+      const size_t k = static_cast<size_t>(std::find(index.begin(), index.end(), suspects[j]) - index.begin());
+      if (k < last_.los.size() && classifier_.MarkStrongLate(fix.suspects[j], &last_.los[k])) {
+        set->meas[suspects[j]].los = last_.los[k];
+        ++possible_marks_;
+        ++strong_late_marks_;
+      }
+    }
     for (size_t j = 0; j < marked.size(); ++j) {
       LineOfSight& los = last_.los[marked[j]];
       if (j >= residual.size() || !std::isfinite(residual[j])) {
-        los.reason += " (pseudorange not tested: no fix of the other satellites)";
+        los.reason += j < fix.circular.size() && fix.circular[j]
+                          ? " (pseudorange not tested: its constellation's other satellites are behind the "
+                            "possible buses too)"
+                          : " (pseudorange not tested: no fix of the other satellites)";
         ++possible_untested_;
         continue;
       }
@@ -730,12 +747,19 @@ LidarNlosMarker::ResidualSource ResidualsAgainstOthers(const NavData* nav, const
                                                        const ConsistencyOptions& consistency,
                                                        std::function<Eigen::Vector3d()> start) {
   return [nav, measurement, snapshot, consistency, start](const MeasurementSet& set,
-                                                          const std::vector<size_t>& candidates) {
-    std::vector<double> out(candidates.size(), std::numeric_limits<double>::quiet_NaN());
+                                                          const std::vector<size_t>& candidates,
+                                                          const std::vector<size_t>& suspects) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    LidarNlosMarker::Residuals out{std::vector<double>(candidates.size(), nan),
+                                   std::vector<double>(suspects.size(), nan), std::vector<bool>(candidates.size(), false)};
     const ConsistencyResult fix =
-        CandidateResiduals(*nav, measurement, snapshot, start(), set, candidates, consistency);
+        CandidateResiduals(*nav, measurement, snapshot, start(), set, candidates, consistency, suspects);
     for (size_t k = 0; k < candidates.size(); ++k) {
-      if (fix.candidates[k].tested) out[k] = fix.candidates[k].residual_m;
+      if (fix.candidates[k].tested) out.candidates[k] = fix.candidates[k].residual_m;
+      out.circular[k] = fix.candidates[k].circular;
+    }
+    for (size_t k = 0; k < suspects.size(); ++k) {
+      if (fix.suspects[k].tested) out.suspects[k] = fix.suspects[k].residual_m;
     }
     return out;
   };

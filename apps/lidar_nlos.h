@@ -187,14 +187,26 @@ class LidarNlosMarker {
   // a possible bus, or near a boundary; LosOptions::possible.pseudorange_check): given the epoch's set,
   // its states written (the candidates NLOS), and the candidates' indices
   // into set.meas, one residual per candidate against the fix of the others
-  // (core/consistency.h), NaN where it cannot be had. Without one set, the
+  // (core/consistency.h), NaN where it cannot be had; the suspects' indices
+  // (LOS satellites a possible bus's box blocks, not candidates) are left out
+  // of that fix where it can be had without them. Without a source set, the
   // C/N0 decides alone.
-  using ResidualSource = std::function<std::vector<double>(const MeasurementSet&, const std::vector<size_t>&)>;
+  // The suspects' residuals against that fix (NaN where the fix could not
+  // leave them out) serve LosOptions::possible.strong_min_excess_m.
+  struct Residuals {
+    std::vector<double> candidates, suspects;  // in the order given
+    std::vector<bool> circular;  // per candidate: not tested, its constellation in the fix all suspects
+  };
+  using ResidualSource = std::function<Residuals(const MeasurementSet&, const std::vector<size_t>& candidates,
+                                                 const std::vector<size_t>& suspects)>;
   void SetResidualSource(ResidualSource source) { residuals_ = std::move(source); }
   // Of the satellite-epochs the C/N0 rule marked: kept LOS as their
   // pseudorange was not late; not tested (no residual).
   int kept_by_pseudorange() const { return kept_by_pseudorange_; }
   int possible_untested() const { return possible_untested_; }
+  // Of the possible marks, those of strong signals by their pseudorange alone
+  // (LosOptions::possible.strong_min_excess_m).
+  int strong_late_marks() const { return strong_late_marks_; }
   // Notes about the rig (an unknown --lidar_model, ...), for the programs to print.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
@@ -255,6 +267,7 @@ class LidarNlosMarker {
   int near_boundary_marks_ = 0;
   int kept_by_pseudorange_ = 0;
   int possible_untested_ = 0;
+  int strong_late_marks_ = 0;
   ResidualSource residuals_;
   std::optional<GpsTime> profiled_until_;  // the last epoch whose C/N0 is in cn0_profile_
   // Motion: ENU at the first known position; one sample per observed epoch.

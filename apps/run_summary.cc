@@ -55,6 +55,7 @@ nlohmann::ordered_json SummaryJson(const RunSummary& s) {
                 {"nlos_marks_near_boundary", s.nlos_marks_near_boundary},
                 {"nlos_possible_kept_by_pseudorange", s.nlos_possible_kept_by_pseudorange},
                 {"nlos_possible_untested", s.nlos_possible_untested},
+                {"nlos_possible_strong_late", s.nlos_possible_strong_late},
                 {"nlos_marks_unmatched", s.nlos_marks_unmatched},
                 {"iono_source", IonoSourceName(s.iono_source)},
                 {"iono_file", s.iono_file},

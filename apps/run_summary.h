@@ -48,6 +48,7 @@ struct RunSummary {
   int nlos_marks_near_boundary = 0;  // of nlos_marks_applied, near a bus's boundary by a weak C/N0 (--nlos_near_boundary_by_signal)
   int nlos_possible_kept_by_pseudorange = 0;  // weak behind a possible bus or near a boundary, but not late: kept LOS
   int nlos_possible_untested = 0;   // of the C/N0 rule's marks: no fix of the others to test the pseudorange
+  int nlos_possible_strong_late = 0;  // of the possible marks: strong signals by their late pseudorange alone
   int nlos_marks_unmatched = 0;   // marks whose satellite was not tracked at that epoch
   int lidar_epochs = 0;           // epochs that a LiDAR scan served (nlos_method set)
   int lidar_scans_detected = 0;   // scans run through the detector

@@ -69,6 +69,7 @@ Status SolveRun::Finish(RunSummary* summary, InputFaults* faults) {
   summary->nlos_marks_near_boundary = lidar ? lidar->near_boundary_applied() : 0;
   summary->nlos_possible_kept_by_pseudorange = lidar ? lidar->kept_by_pseudorange() : 0;
   summary->nlos_possible_untested = lidar ? lidar->possible_untested() : 0;
+  summary->nlos_possible_strong_late = lidar ? lidar->strong_late_marks() : 0;
   summary->nlos_marks_unmatched = listed.unmatched();
   summary->has_nlos_score = blocked != nullptr;
   // The files read as the run went (docs/architecture.md): one that could not be read to its end fails the run.

@@ -82,6 +82,14 @@ void BM_FullNoPossible(benchmark::State& state, const BenchScan* s) {
   for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
 }
 
+// The pipeline without the blind-occluder test (visibility.h blind_min_beams): its cost, in the same run.
+void BM_FullNoBlind(benchmark::State& state, const BenchScan* s) {
+  DetectorOptions o = s->options;
+  o.visibility.blind_min_beams = 0;
+  BusDetector detector(o);
+  for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
+}
+
 void BM_Cluster(benchmark::State& state, const BenchScan* s, ClusterMethod method) {
   BusDetector detector{s->options};
   detector.Detect(s->points);
@@ -169,6 +177,7 @@ int main(int argc, char** argv) {
     };
     opts(benchmark::RegisterBenchmark(("full/" + s.name).c_str(), BM_Full, p, ClusterMethod::kGrid));
     opts(benchmark::RegisterBenchmark(("full_no_possible/" + s.name).c_str(), BM_FullNoPossible, p));
+    opts(benchmark::RegisterBenchmark(("full_no_blind/" + s.name).c_str(), BM_FullNoBlind, p));
     opts(benchmark::RegisterBenchmark(("full_pcl/" + s.name).c_str(), BM_Full, p, ClusterMethod::kPcl));
     opts(benchmark::RegisterBenchmark(("cluster_grid/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kGrid));
     opts(benchmark::RegisterBenchmark(("cluster_pcl/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kPcl));
@@ -192,6 +201,9 @@ int main(int argc, char** argv) {
     const double no_possible = get("full_no_possible");
     if (no_possible > 0) std::printf("%s_full_no_possible_ms: %.3f\n", s.name.c_str(), no_possible);
     if (full > 0 && no_possible > 0) std::printf("%s_full_over_no_possible: %.3f\n", s.name.c_str(), full / no_possible);
+    const double no_blind = get("full_no_blind");
+    if (no_blind > 0) std::printf("%s_full_no_blind_ms: %.3f\n", s.name.c_str(), no_blind);
+    if (full > 0 && no_blind > 0) std::printf("%s_full_over_no_blind: %.3f\n", s.name.c_str(), full / no_blind);
     if (full_pcl > 0) std::printf("%s_full_pcl_clustering_ms: %.3f\n", s.name.c_str(), full_pcl);
     if (cg > 0) std::printf("%s_cluster_grid_ms: %.3f\n", s.name.c_str(), cg);
     if (cp > 0) std::printf("%s_cluster_pcl_ms: %.3f\n", s.name.c_str(), cp);

@@ -113,9 +113,10 @@ std::string LosOptions::Validate() const {
   if (!(edge_step_deg > 0.0 && edge_step_deg <= 10.0)) return "los: edge_step_deg must be in (0, 10]";
   if (!(possible.drop_db >= 0.0 && possible.drop_sigmas >= 0.0 && possible.quantile >= 0.0 &&
         possible.quantile <= 1.0 && possible.min_samples >= 1 && possible.band_deg > 0.0 &&
-        possible.band_deg <= 90.0 && possible.spread_deg >= 0.0 && std::isfinite(possible.min_excess_m))) {
+        possible.band_deg <= 90.0 && possible.spread_deg >= 0.0 && std::isfinite(possible.min_excess_m) &&
+        possible.strong_min_excess_m >= 0.0 && std::isfinite(possible.strong_min_excess_m))) {
     return "los: possible bus: need drop_db >= 0, drop_sigmas >= 0, quantile in [0, 1], min_samples >= 1, "
-           "band_deg in (0, 90], spread_deg >= 0, min_excess_m finite";
+           "band_deg in (0, 90], spread_deg >= 0, min_excess_m finite, strong_min_excess_m >= 0 and finite";
   }
   return "";
 }
@@ -259,6 +260,15 @@ bool LosClassifier::ClassifyPossible(const std::vector<Box3>& possible, const Sa
   return false;
 }
 
+bool LosClassifier::PossibleBlocks(const std::vector<Box3>& possible, const SatDirection& s) {
+  const Eigen::Vector3d d = Direction(s.azel.azimuth_rad, s.azel.elevation_rad);
+  for (const Box3& b : possible) {
+    double t = 0.0;
+    if (b.Intersect(Eigen::Vector3d::Zero(), d, &t)) return true;
+  }
+  return false;
+}
+
 bool LosClassifier::ClassifyNearBoundary(const SatDirection& s, const Cn0Profile& profile, LineOfSight* los) const {
   if (!options_.near_boundary_by_signal || los->state != LosState::kNearBoundary) return false;
   std::string note;
@@ -278,6 +288,14 @@ bool LosClassifier::ConfirmLate(double residual_m, LineOfSight* los) const {
   }
   *los = {LosState::kLos, los->reason + Fmt(" but pseudorange %.1f < %.1f m late: kept", residual_m, min)};
   return false;
+}
+
+bool LosClassifier::MarkStrongLate(double residual_m, LineOfSight* los) const {
+  const double min = options_.possible.strong_min_excess_m;
+  if (!(min > 0.0) || los->state != LosState::kLos || !(residual_m >= min)) return false;
+  *los = {LosState::kNlos, los->reason + Fmt(", yet pseudorange %.1f >= %.1f m late without the box's satellites",
+                                             residual_m, min)};
+  return true;
 }
 
 LineOfSight LosClassifier::Geometric(const std::vector<Box3>& buses, const SatDirection& s) const {

@@ -86,6 +86,11 @@ struct PossibleBusOptions {
   double spread_deg = 15.0;   // the band is widened at most this far either side, degrees
   bool pseudorange_check = true;  // ... and the residual at least min_excess_m (where it can be had)
   double min_excess_m = 4.0;      // metres
+  // A satellite the box blocks whose C/N0 is not weak is NLOS all the same
+  // when its residual against the fix without every satellite the possible
+  // buses block (core/consistency.h, the suspects) is at least this, metres
+  // (0: off; with pseudorange_check only).
+  double strong_min_excess_m = 0.0;
 };
 
 struct LosOptions {
@@ -149,6 +154,8 @@ class LosClassifier {
   // Returns whether it marked the satellite NLOS.
   bool ClassifyPossible(const std::vector<Box3>& possible, const SatDirection& sat, const Cn0Profile& profile,
                         LineOfSight* los) const;
+  // Whether one of the possible buses (extended boxes, antenna ENU) blocks the satellite's ray.
+  static bool PossibleBlocks(const std::vector<Box3>& possible, const SatDirection& sat);
   // A satellite Classify found near the boundary of a bus (near_boundary_by_signal):
   // NLOS when its signal is weak by the possible buses' C/N0 rule, else
   // left near the boundary, the C/N0 noted. Returns whether it marked it.
@@ -159,6 +166,11 @@ class LosClassifier {
   // else it is LOS again, the residual noted in the reason. Returns whether
   // it stays NLOS.
   bool ConfirmLate(double residual_m, LineOfSight* los) const;
+  // A LOS satellite behind a possible bus that its C/N0 did not mark, given
+  // its residual against the fix without the satellites the possible buses
+  // block: NLOS when options().possible.strong_min_excess_m > 0 and the
+  // residual is at least that, the residual noted. Returns whether it marked it.
+  bool MarkStrongLate(double residual_m, LineOfSight* los) const;
   const LosOptions& options() const { return options_; }
 
  private:

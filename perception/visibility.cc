@@ -50,6 +50,7 @@ std::string VisibilityOptions::Validate() const {
   if (!(under_margin_m >= 0.0 && under_beams >= 1 && under_min_columns >= 1 && under_min_fraction >= 0.0)) {
     return "visibility: need under_margin_m >= 0, under_beams >= 1, under_min_columns >= 1, under_min_fraction >= 0";
   }
+  if (blind_min_beams < 0) return "visibility: blind_min_beams must be >= 0";
   if (!(ground_cut_m >= 0.0 && max_hidden_bottom_m >= 0.0 && min_piece_length_m >= 0.0)) return "visibility: ground_cut_m, max_hidden_bottom_m and min_piece_length_m must be >= 0";
   return "";
 }
@@ -400,6 +401,22 @@ ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, cons
     if (n > 0 && occluded + ego + continues >= o.min_cut_fraction * n) {
       if (occluded + ego >= continues) cut = ego > occluded ? Cut::kCrop : Cut::kOccluder;
       else cut = Cut::kUnseen;
+    }
+    if (cut == Cut::kNone && o.blind_min_beams > 0 && row_lo > 0) {
+      // Past the edge, no return at all on the beams under the cluster that
+      // return just inside it: something within the blind radius stops them.
+      const auto any = [&](int col, int r) {
+        return image.Nearest(col, r) >= 0 || image.FarGround(col, r) >= 0 || image.NearGround(col, r) >= 0;
+      };
+      int inside = 0, blind = 0;
+      for (int r = 0; r < row_lo; ++r) {
+        const int edge_col = c0 + edge_rel;
+        if (!any(edge_col, r) && !any(edge_col - e.dir, r)) continue;
+        ++inside;
+        const bool out = any(edge_col + e.dir, r) || any(edge_col + 2 * e.dir, r);
+        if (!out && !ThroughEgo(crop, image.CellDirection(edge_col + e.dir, r), view.range_m)) ++blind;
+      }
+      if (blind >= o.blind_min_beams && blind >= o.min_cut_fraction * inside) cut = Cut::kOccluder;
     }
     if (cut == Cut::kNone && extreme_point >= 0) {
       // The face continuing past the edge would enter the crop or leave the range.

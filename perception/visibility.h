@@ -57,6 +57,13 @@ struct VisibilityOptions {
   int under_beams = 3;                 // ... in one of this many beams below the lowest return of a column ...
   int under_min_columns = 3;           // ... in at least this many columns (and fewer checked: unknown) ...
   double under_min_fraction = 0.05;    // ... and this fraction of them; else "closed under"
+  // An end that looks seen is cut by an occluder within the sensor's blind
+  // radius (no return) when, in the two columns past it, at least this many
+  // of the beams below the cluster return nothing where, just inside the
+  // edge, they meet the road or something (and at least min_cut_fraction of
+  // those beams; 0: off). A beam that steep always returns from a few metres
+  // unless something nearer than the minimum range stops it.
+  int blind_min_beams = 3;
   double min_piece_length_m = 1.5;     // shorter clusters are not analysed (no bus, no piece of a bus face), metres
   double max_hidden_bottom_m = 3.0;    // clusters whose bottom is higher above the ground are not analysed, metres
                                        // (a bus's bottom hidden by a van or a car in front is lower)

@@ -4,7 +4,7 @@
 Usage:
   skygraph_solve ... --truth=FILE --modes=MODE --sat_csv=true --out=DIR
   scripts/truth_residuals.py DIR MODE [--oracle_m=5 --write=MARKS.csv] [--cn0_rule [--cn0_drop_db=6] [--cn0_drop_sigmas=K]
-                             [--cn0_pseudorange_m=4]] [--cn0_fading]
+                             [--cn0_pseudorange_m=4 [--strong_late_m=6,8,10]]] [--cn0_fading]
 
 For every used satellite of every epoch with truth, the residual at the
 solution (MODE_sats.csv `residual_m`) is moved to the truth position along the
@@ -35,6 +35,11 @@ per system, weights 1/sigma^2 of MODE_sats.csv, the worst |v|/sigma above 3
 left out while one more satellite than unknowns remains; core/consistency.h),
 moved linearly from MODE's solution (use a snapshot mode, wls_esf: its
 residuals are the fix's own), and stay weak only when at least M metres late.
+With --strong_late_m=M1,M2,... as well, the rule for the signals that are
+not weak (LosOptions::possible.strong_min_excess_m): each epoch's strong
+signals, one at a time, against the fix of the others without the weak ones
+(as if one box hid the weak signals and this one), and how many direct and
+reflected strong signals are at least M late.
 With --cn0_fading, prints how the direct signals' C/N0 spreads about its
 elevation trend, per satellite and within a pass, and how long a fade lasts
 (docs/simulator.md, step 4: the simulator's fading was set from this).
@@ -61,6 +66,8 @@ def main():
     ap.add_argument("--cn0_drop_db", type=float, default=6.0)
     ap.add_argument("--cn0_drop_sigmas", type=float, default=0.0,
                     help="the drop is also at least this many sigmas of the band's spread (0: --cn0_drop_db only)")
+    ap.add_argument("--strong_late_m", default="",
+                    help="with --cn0_pseudorange_m: thresholds (comma-separated, metres) of the strong signals' rule")
     ap.add_argument("--cn0_pseudorange_m", type=float, default=None,
                     help="with --cn0_rule: a weak signal stays weak only when this many metres late against the fix "
                          "of the others (docs/perception.md step 9, the pseudorange's word)")
@@ -126,7 +133,7 @@ def main():
     table("elevation", 2, [(0, 20), (20, 30), (30, 40), (40, 50), (50, 60), (60, 70), (70, 91)])
     if a.cn0_rule:
         cn0_rule(seen, rows, a.cn0_drop_db, a.cn0_drop_sigmas, at_fix if a.cn0_pseudorange_m is not None else None,
-                 a.cn0_pseudorange_m)
+                 a.cn0_pseudorange_m, strong_late=[float(x) for x in a.strong_late_m.split(",") if x])
     if a.cn0_fading:
         cn0_fading(rows)
     table("C/N0", 3, [(0, 25), (25, 30), (30, 35), (35, 40), (40, 45), (45, 99)])
@@ -197,7 +204,7 @@ def others_fix_residuals(used, candidates, fault_sigmas=3.0):
 
 
 def cn0_rule(sats, rows, drop_db, drop_sigmas, at_fix=None, late_m=None, quantile=0.9, band_deg=5.0,
-             spread_deg=15.0, min_samples=30):
+             spread_deg=15.0, min_samples=30, strong_late=()):
     """The rule of perception::Cn0Profile and LosClassifier::ClassifyPossible,
     applied to every used satellite-epoch: weak when its C/N0 is at least
     max(drop_db, drop_sigmas x spread) below the quantile of every C/N0 seen
@@ -292,6 +299,24 @@ def cn0_rule(sats, rows, drop_db, drop_sigmas, at_fix=None, late_m=None, quantil
         n_late = sum(k in tested and late[k] for k in keys)
         print(f"{name:>24} {len(keys):6d} {n_marked:6d} {n_marked / max(len(keys), 1):8.3f} {n_tested:11d} "
               f"{n_late / max(n_tested, 1):12.3f}")
+    if not strong_late:
+        return
+    # The strong signals, one at a time, against the fix of the others without the weak ones.
+    strong_res = {}
+    for t in sorted(at_fix):
+        for sat, _, _, _ in at_fix[t]:
+            if weak.get((t, sat), True):
+                continue  # weak, or not decided
+            r = others_fix_residuals(at_fix[t], weak_at[t] | {sat})
+            if sat in r:
+                strong_res[(t, sat)] = r[sat]
+    print(f"strong signals (not weak) against the fix without the weak ones and themselves: {len(strong_res)} tested")
+    print(f"{'residual at the truth':>24} {'n':>6} " + " ".join(f"{f'>= {m:g} m':>9}" for m in strong_late))
+    for name, test in (("|r| < 3 m (direct)", lambda r: abs(r) < 3.0), ("3-15 m", lambda r: 3.0 <= abs(r) <= 15.0),
+                       ("r > 15 m (reflected)", lambda r: r > 15.0)):
+        keys = [k for k in strong_res if test(residual[k])]
+        print(f"{name:>24} {len(keys):6d} " +
+              " ".join(f"{sum(strong_res[k] >= m for k in keys) / max(len(keys), 1):9.3f}" for m in strong_late))
 
 
 def cn0_fading(rows, direct_m=3.0, min_pass=20):

@@ -48,6 +48,10 @@ const FlagGroup<LidarMarkOptions>& LidarMarkFlags() {
                 "first, a satellite whose residual exceeds this many sigmas (while one more than the unknowns "
                 "remain)",
                 &L::marker, &LidarNlosOptions::consistency, &ConsistencyOptions::fault_sigmas),
+          Field("nlos_possible_circular_untested",
+                "possible bus: a candidate whose constellation's satellites in that fix are all behind the possible "
+                "buses (their C/N0 not weak) is not tested, the C/N0 decides",
+                &L::marker, &LidarNlosOptions::consistency, &ConsistencyOptions::circular_untested),
           Field("course_min_speed_mps",
                 "without pose.csv the heading is the course of the solver's velocity above this speed (held below), "
                 "m/s",

@@ -204,6 +204,11 @@ const FlagGroup<VisibilityOptions>& VisibilityFlags() {
                 &V::edge_tolerance_m),
           Field("vis_min_cut_fraction", "an edge (or the bottom) is cut when at least this fraction of its beams is",
                 &V::min_cut_fraction),
+          Field("vis_blind_min_beams",
+                "an end that looks seen is cut by an occluder within the blind radius when, in the two columns past "
+                "it, at least this many beams below the cluster that return just inside the edge return nothing "
+                "(0: off)",
+                &V::blind_min_beams),
           Field("vis_face_min_width_m", "a cluster at least this wide shows an end face (its width measured), metres",
                 &V::face_min_width_m),
           Field("vis_ground_cut_m", "a bottom this close above the ground is cut by the ground removal, metres",
@@ -330,6 +335,10 @@ const FlagGroup<LosOptions>& LosFlags() {
                 "possible bus: the residual against the fix of the others that a reflected signal shows at least, "
                 "metres",
                 &L::possible, &perception::PossibleBusOptions::min_excess_m),
+          Field("nlos_possible_strong_min_excess_m",
+                "possible bus: a satellite the box blocks whose C/N0 is not weak is NLOS too when its pseudorange "
+                "is this late against the fix without every satellite the possible buses block (0: off), metres",
+                &L::possible, &perception::PossibleBusOptions::strong_min_excess_m),
       },
       {{"margin_deg", "nlos_margin_deg"}, {"geometric_snr", "nlos_geometric_snr"}});
   return group;

@@ -185,6 +185,11 @@ TEST(Skyplot, PossibleBusMarksOnlyAWeakSignal) {
   los = {LosState::kNearBoundary, "bus 0 edge"};
   c.ClassifyPossible({possible}, Sat(26, 8, 54, 20.0), profile, &los);
   EXPECT_EQ(los.state, LosState::kNearBoundary);
+  // Which rays the box blocks, whatever the signal (the suspects of the pseudorange's fix).
+  EXPECT_TRUE(LosClassifier::PossibleBlocks({possible}, Sat(26, 8, 54, 45.0)));
+  EXPECT_FALSE(LosClassifier::PossibleBlocks({possible}, Sat(2, 180, 54, 20.0)));
+  EXPECT_FALSE(LosClassifier::PossibleBlocks({possible}, Sat(26, 8, 85, 20.0))) << "above the box";
+  EXPECT_FALSE(LosClassifier::PossibleBlocks({}, Sat(26, 8, 54, 20.0)));
   o.possible.quantile = 1.5;
   EXPECT_NE(o.Validate(), "");
 }
@@ -241,6 +246,31 @@ TEST(Skyplot, PossibleBusMarkNeedsALatePseudorange) {
   EXPECT_FALSE(c.ConfirmLate(-8.0, &los)) << "early is not reflected either";
   EXPECT_EQ(los.state, LosState::kLos);
   o.possible.min_excess_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(o.Validate(), "");
+}
+
+// A strong signal behind a possible bus: its C/N0 does not mark it, its
+// pseudorange alone does when strong_min_excess_m is set and it is that late
+// against the fix without the box's satellites.
+TEST(Skyplot, AStrongSignalBehindAPossibleBusIsMarkedOnlyWhenVeryLate) {
+  const std::string kept = "possible bus 0 blocks the ray but C/N0 44.0 > 39.0 dB-Hz: kept";
+  LosOptions o;
+  LineOfSight los{LosState::kLos, kept};
+  EXPECT_FALSE(LosClassifier(o).MarkStrongLate(30.0, &los)) << "off by default";
+  EXPECT_EQ(los.state, LosState::kLos);
+  EXPECT_EQ(los.reason, kept);
+  o.possible.strong_min_excess_m = 8.0;
+  const LosClassifier c(o);
+  EXPECT_FALSE(c.MarkStrongLate(7.9, &los));
+  EXPECT_EQ(los.state, LosState::kLos);
+  EXPECT_FALSE(c.MarkStrongLate(std::numeric_limits<double>::quiet_NaN(), &los)) << "not tested";
+  EXPECT_TRUE(c.MarkStrongLate(12.5, &los));
+  EXPECT_EQ(los.state, LosState::kNlos);
+  EXPECT_EQ(los.reason, kept + ", yet pseudorange 12.5 >= 8.0 m late without the box's satellites");
+  LineOfSight nlos{LosState::kNlos, "bus 0 ray enters the box"};
+  EXPECT_FALSE(c.MarkStrongLate(30.0, &nlos)) << "only a LOS satellite";
+  EXPECT_EQ(nlos.reason, "bus 0 ray enters the box");
+  o.possible.strong_min_excess_m = -1.0;
   EXPECT_NE(o.Validate(), "");
 }
 

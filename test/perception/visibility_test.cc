@@ -177,6 +177,44 @@ TEST(Visibility, WallsAreNotBuses) {
   EXPECT_EQ(r.NumBuses(), 1);
 }
 
+// A car parked 0.53 m from a tripod (family seed 12164), inside the
+// sensor's 1 m minimum range: it returns nothing, yet it hides the rear of
+// a bus 3.1 m away. Past the bus's edge on that side even the steep beams,
+// which return from the road just inside the edge, return nothing: with
+// blind_min_beams the end is cut by an occluder; without, it looks seen.
+// Without the car, the rule leaves both ends seen.
+TEST(Visibility, EndHiddenByACarInsideTheBlindRadius) {
+  SyntheticStreet s;
+  s.lidar_height_m = 0.81;
+  s.Add(-4.18, 8.62, 3.12, 5.62, 4.1, 0.3);  // the bus
+  SyntheticStreet car = s;
+  car.Add(-4.23, 0.37, 0.53, 2.33, 1.5, 0.15);
+  DetectorOptions o, without;
+  o.visibility.blind_min_beams = 3;
+  without.visibility.blind_min_beams = 0;
+  for (bool with_car : {true, false}) {
+    SCOPED_TRACE(with_car ? "car inside the blind radius" : "no car");
+    const SyntheticStreet& street = with_car ? car : s;
+    const Detection* seen = nullptr;
+    const DetectionResult off = Detect(street, without);
+    seen = At(off, 5.0, 3.15);
+    ASSERT_NE(seen, nullptr);
+    EXPECT_EQ(seen->view.end_min, Cut::kNone);
+    EXPECT_EQ(seen->view.end_max, Cut::kNone);
+    const DetectionResult on = Detect(street, o);
+    const Detection* bus = At(on, 5.0, 3.15);
+    ASSERT_NE(bus, nullptr);
+    const bool axis_along_x = bus->box.LengthAxis().x() > 0;
+    const Cut near_car = axis_along_x ? bus->view.end_min : bus->view.end_max;
+    const Cut far_end = axis_along_x ? bus->view.end_max : bus->view.end_min;
+    EXPECT_EQ(near_car, with_car ? Cut::kOccluder : Cut::kNone);
+    EXPECT_EQ(far_end, Cut::kNone);
+  }
+  VisibilityOptions bad;
+  bad.blind_min_beams = -1;
+  EXPECT_NE(bad.Validate().find("blind_min_beams"), std::string::npos);
+}
+
 // A LiDAR on a car's front bumper: the car's own body (its ego box) hides
 // the rear; a bus beside it is cut at that end by the crop.
 TEST(Visibility, RearHiddenByTheVehicleItself) {
@@ -196,13 +234,25 @@ TEST(Visibility, RearHiddenByTheVehicleItself) {
   ASSERT_TRUE(bus->bus) << bus->why_not_bus;
   EXPECT_EQ(bus->evidence, BusEvidence::kCutSide);
   EXPECT_NEAR(bus->extended.center_m.x() + 0.5 * bus->extended.length_m, 9.8, 0.3);  // the seen front stays
-  // Without the car's footprint the view cannot know what hides the rear: the end counts as seen.
-  const DetectionResult blind = Detect(s);
+  // Without the car's footprint the view cannot know what hides the rear
+  // from the returns in front of it: the end counts as seen...
+  DetectorOptions off;
+  off.visibility.blind_min_beams = 0;
+  const DetectionResult blind = Detect(s, off);
   const Detection* b = At(blind, 3.0, 3.05);
   ASSERT_NE(b, nullptr);
   EXPECT_EQ(b->view.end_min, Cut::kNone);
   EXPECT_EQ(b->view.end_max, Cut::kNone);
   EXPECT_FALSE(b->bus);
+  // ... unless it looks for what returns nothing: past the rear edge even
+  // the steep beams end on the car's front, inside the 1 m blind radius.
+  DetectorOptions on;
+  on.visibility.blind_min_beams = 3;
+  const DetectionResult looked = Detect(s, on);
+  const Detection* l = At(looked, 3.0, 3.05);
+  ASSERT_NE(l, nullptr);
+  EXPECT_EQ(l->box.LengthAxis().x() > 0 ? l->view.end_min : l->view.end_max, Cut::kOccluder);
+  EXPECT_TRUE(l->bus) << l->why_not_bus;
 }
 
 }  // namespace
