@@ -701,19 +701,21 @@ Result<bool> LidarNlosMarker::MarkObserved(MeasurementSet* set, std::vector<LosM
   for (size_t k = 0; k < index.size(); ++k) set->meas[index[k]].los = last_.los[k];
   // The pseudorange's word on them: late (reflected) or not.
   if (!marked.empty() && classifier_.options().possible.pseudorange_check && residuals_) {
-    std::vector<size_t> meas_index, suspects;
+    std::vector<size_t> meas_index, suspects, suspect_sat;  // suspect_sat: their indices into last_.sats
     for (size_t k : marked) meas_index.push_back(index[k]);
     for (size_t k = 0; k < last_.sats.size(); ++k) {
       if (last_.los[k].state == LosState::kLos && perception::LosClassifier::PossibleBlocks(last_.possible_enu, last_.sats[k])) {
         suspects.push_back(index[k]);
+        suspect_sat.push_back(k);
       }
     }
-    const LidarNlosMarker::Residuals fix = residuals_(*set, meas_index, suspects);
+    const bool strong = classifier_.options().possible.strong_min_excess_m > 0.0;
+    const LidarNlosMarker::Residuals fix = residuals_(*set, meas_index, suspects, strong);
     const std::vector<double>& residual = fix.candidates;
-    for (size_t j = 0; j < suspects.size() && j < fix.suspects.size(); ++j) {
-      const size_t k = static_cast<size_t>(std::find(index.begin(), index.end(), suspects[j]) - index.begin());
-      if (k < last_.los.size() && classifier_.MarkStrongLate(fix.suspects[j], &last_.los[k])) {
-        set->meas[suspects[j]].los = last_.los[k];
+    for (size_t j = 0; strong && j < suspects.size() && j < fix.suspects.size(); ++j) {
+      LineOfSight& los = last_.los[suspect_sat[j]];
+      if (classifier_.MarkStrongLate(fix.suspects[j], &los)) {
+        set->meas[suspects[j]].los = los;
         ++possible_marks_;
         ++strong_late_marks_;
       }
@@ -748,12 +750,14 @@ LidarNlosMarker::ResidualSource ResidualsAgainstOthers(const NavData* nav, const
                                                        std::function<Eigen::Vector3d()> start) {
   return [nav, measurement, snapshot, consistency, start](const MeasurementSet& set,
                                                           const std::vector<size_t>& candidates,
-                                                          const std::vector<size_t>& suspects) {
+                                                          const std::vector<size_t>& suspects, bool suspect_residuals) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
+    ConsistencyOptions options = consistency;
+    options.suspect_residuals = suspect_residuals;
     LidarNlosMarker::Residuals out{std::vector<double>(candidates.size(), nan),
                                    std::vector<double>(suspects.size(), nan), std::vector<bool>(candidates.size(), false)};
     const ConsistencyResult fix =
-        CandidateResiduals(*nav, measurement, snapshot, start(), set, candidates, consistency, suspects);
+        CandidateResiduals(*nav, measurement, snapshot, start(), set, candidates, options, suspects);
     for (size_t k = 0; k < candidates.size(); ++k) {
       if (fix.candidates[k].tested) out.candidates[k] = fix.candidates[k].residual_m;
       out.circular[k] = fix.candidates[k].circular;

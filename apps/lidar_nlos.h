@@ -191,14 +191,15 @@ class LidarNlosMarker {
   // (LOS satellites a possible bus's box blocks, not candidates) are left out
   // of that fix where it can be had without them. Without a source set, the
   // C/N0 decides alone.
-  // The suspects' residuals against that fix (NaN where the fix could not
-  // leave them out) serve LosOptions::possible.strong_min_excess_m.
+  // With suspect_residuals, also the suspects' residuals against the fix
+  // without them all (NaN where it cannot be had), for
+  // LosOptions::possible.strong_min_excess_m; else the suspects' are NaN.
   struct Residuals {
     std::vector<double> candidates, suspects;  // in the order given
     std::vector<bool> circular;  // per candidate: not tested, its constellation in the fix all suspects
   };
   using ResidualSource = std::function<Residuals(const MeasurementSet&, const std::vector<size_t>& candidates,
-                                                 const std::vector<size_t>& suspects)>;
+                                                 const std::vector<size_t>& suspects, bool suspect_residuals)>;
   void SetResidualSource(ResidualSource source) { residuals_ = std::move(source); }
   // Of the satellite-epochs the C/N0 rule marked: kept LOS as their
   // pseudorange was not late; not tested (no residual).

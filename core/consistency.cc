@@ -94,15 +94,16 @@ ConsistencyResult CandidateResiduals(const NavData& nav, const MeasurementOption
     out.candidates[k].residual_m = sol.sats[c].residual_m;
   }
   // The suspects, each against the fix without any of them.
-  if (suspects.empty()) return out;
+  if (!options.suspect_residuals || suspects.empty()) return out;
   MeasurementSet pure = copy;
-  int left_out = 0;
+  std::vector<bool> left_out(pure.meas.size(), false);
+  bool any = false;
   for (size_t s : suspects) {
     if (s >= pure.meas.size() || pure.meas[s].los.state == LosState::kNlos) continue;
     pure.meas[s].los = {LosState::kNlos, "suspect"};
-    ++left_out;
+    left_out[s] = any = true;
   }
-  if (left_out == 0) return out;
+  if (!any) return out;
   int excluded = 0;
   const EpochSolution without =
       FixWithoutFaults(solver, nav, measurement, sol.pos_ecef_m, options, &pure, &excluded);
@@ -110,7 +111,7 @@ ConsistencyResult CandidateResiduals(const NavData& nav, const MeasurementOption
   out.without_suspects = true;
   for (size_t k = 0; k < suspects.size(); ++k) {
     const size_t c = suspects[k];
-    if (c >= pure.meas.size() || !pure.meas[c].Modelled() || pure.meas[c].los.reason != "suspect") continue;
+    if (c >= pure.meas.size() || !left_out[c] || !pure.meas[c].Modelled()) continue;
     if (!without.clock_estimated[ClockGroup(pure.meas[c].sat.system())]) continue;
     out.suspects[k].tested = true;
     out.suspects[k].residual_m = without.sats[c].residual_m;

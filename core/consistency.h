@@ -48,6 +48,7 @@ struct ConsistencyOptions {
   double fault_sigmas = 3.0;  // a measurement of the fix whose |v| / sigma is larger is left out, the largest first
   int min_redundancy = 1;     // ... while the fix keeps this many more measurements than unknowns without it
   bool circular_untested = true;  // a candidate whose clock group in the fix is all suspects is not tested
+  bool suspect_residuals = true;  // also solve the fix without the suspects for their own residuals
   std::string Validate() const;  // "" when valid
 };
 
@@ -60,7 +61,8 @@ struct CandidateResidual {
 struct ConsistencyResult {
   std::vector<CandidateResidual> candidates;  // in the order given
   // The suspects' residuals against the fix without them all, in the order
-  // given: tested when that fix could be had and has their clock group.
+  // given (suspect_residuals): tested when that fix could be had and has
+  // their clock group.
   std::vector<CandidateResidual> suspects;
   int used = 0;                               // measurements in the final fix of the others
   int excluded = 0;                           // of the others, left out as faults
