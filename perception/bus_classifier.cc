@@ -56,7 +56,7 @@ SeenSize SizeFromView(const OrientedBox& b, double ground_z_m, const ClusterView
   SeenSize s;
   s.length_m = {std::max(b.length_m - tol, v.continued_length_m), v.CutEnds() > 0 ? kInf : b.length_m + tol};
   s.width_m = {b.width_m, v.width != Cut::kNone ? kInf : b.width_m};  // max_width_m allows for mirrors already
-  const double top = b.TopZ() - ground_z_m, bottom = b.BottomZ() - ground_z_m;
+  const double top = v.TopZ(b) - ground_z_m, bottom = b.BottomZ() - ground_z_m;
   s.top_m = {top - tol, v.top != Cut::kNone ? kInf : top + v.top_gap_m + tol};
   s.bottom_m = {v.bottom != Cut::kNone && v.bottom != Cut::kGround ? 0.0 : bottom - tol, bottom};
   return s;
@@ -86,7 +86,7 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
     d.why_not = "closed under: the rays below it end in front of its face (a wall, not a vehicle on wheels)";
     return d;
   }
-  const double seen_top = b.TopZ() - ground_z_m;
+  const double seen_top = view.TopZ(b) - ground_z_m;
   const bool tall = o.tall_min_height_m > 0.0 && seen_top >= o.tall_min_height_m;
   // The box as a bus side on (length along the box) or as its end face (swapped).
   const bool side_ok = s.length_m.Meets(o.min_length_m, o.max_length_m) && s.width_m.Meets(o.min_width_m, o.max_width_m);
@@ -110,7 +110,9 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
     const double face = b.width_m >= o.tall_min_width_m ? b.width_m : b.length_m;  // across the view
     const bool single_face = b.width_m < o.tall_min_width_m;
     const double band = single_face ? band_u_m : band_v_m;
-    const bool wide = face >= o.tall_min_width_m && face <= o.max_width_m;
+    // Its edges: the box's ends for a single face, its width's far edge for an L-shape.
+    const bool edge_cut = single_face ? view.CutEnds() > 0 : (view.width != Cut::kNone && view.width != Cut::kUnseen);
+    const bool wide = face >= o.tall_min_width_m && face <= o.max_width_m && !(o.tall_face_edges_seen && edge_cut);
     const bool long_enough = single_face ? end_ok : (side_ok && b.length_m >= o.tall_min_length_m);
     if (wide && long_enough && band >= o.tall_min_band_fill * face) {
       d.evidence = BusEvidence::kEndOn;

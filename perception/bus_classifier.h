@@ -68,6 +68,11 @@ struct BusClassOptions {
   double tall_min_width_m = 2.2;    // metres
   double tall_min_length_m = 2.0;   // metres
   double tall_min_band_fill = 0.8;  // fraction of the face width
+  // End-on: the face across the view must be measured at both edges (neither
+  // cut by an occluder, the crop or the range): a face whose edge is cut may
+  // be wider than a bus (a building's facade seen in the gap between the
+  // vehicle's own body and the next block). false: its seen width decides.
+  bool tall_face_edges_seen = true;
   std::string Validate() const;
 };
 

@@ -23,6 +23,66 @@ bool ThroughEgo(const CropOptions& crop, const Eigen::Vector3d& d, double r) {
 // Outcome of one beam at a silhouette edge.
 enum class EdgeBeam { kFree, kOccluded, kEgo, kContinues };
 
+// Does the face go on above the cluster's top? Per column of the cluster, the
+// beams over its highest return are followed up while each one's return lies
+// on the same face: within continuation_m of that return along the face's
+// normal (the box's width axis, or its length axis where the return is on the
+// box's end face; both returns are of one firing, so no deskewing separates
+// them) and no more than a column's width at that range, plus
+// continuation_m, from it along the face. The top continues when it does
+// so in at least min_cut_fraction of at least 3 columns; it is then the
+// highest return of the columns it continues in, cut by the top beam when
+// at least min_cut_fraction of them reach it.
+void ContinueTop(const SensorScan& scan, const RangeImage& image, const SensorModel& model, const std::vector<int>& idx,
+                 const std::vector<int>& point_rel, const std::vector<int>& point_row, int rel_lo, int rel_hi, int c0,
+                 const OrientedBox& box, const VisibilityOptions& o, ClusterView* view) {
+  const Points& raw = *scan.raw;
+  const int rows = image.rows(), width = rel_hi - rel_lo + 1;
+  std::vector<int> high_row(static_cast<size_t>(width), -1), high_point(static_cast<size_t>(width), -1);
+  for (size_t k = 0; k < idx.size(); ++k) {
+    const size_t c = static_cast<size_t>(point_rel[k] - rel_lo);
+    if (point_row[k] > high_row[c]) {
+      high_row[c] = point_row[k];
+      high_point[c] = idx[k];
+    }
+  }
+  const Eigen::Vector2d center = box.center_m.head<2>(), u = box.LengthAxis(), v = box.WidthAxis();
+  const double col_rad = kTwoPi / image.columns();
+  int checked = 0, continued = 0, to_top_beam = 0, best = -1, best_row = -1;
+  for (int c = 0; c < width; ++c) {
+    if (high_point[c] < 0) continue;
+    ++checked;
+    const Eigen::Vector2d p = raw[high_point[c]].head<2>().cast<double>();
+    const double du = (p - center).dot(u), dv = (p - center).dot(v);
+    // On the end face (an L-shaped box) the face's normal is the length axis.
+    const bool end_face = box.width_m >= o.face_min_width_m && 0.5 * box.length_m - std::abs(du) < 0.5 * box.width_m - std::abs(dv);
+    const Eigen::Vector2d normal = end_face ? u : v, along(-normal.y(), normal.x());
+    const double along_tol = o.continuation_m + p.norm() * col_rad;
+    int top = -1, r = high_row[c] + 1;
+    for (; r < rows; ++r) {
+      const int j = image.Nearest(c0 + rel_lo + c, r);
+      if (j < 0 || scan.kind[j] != SensorScan::kObject) break;
+      const Eigen::Vector2d w = raw[j].head<2>().cast<double>() - p;
+      if (std::abs(w.dot(normal)) > o.continuation_m || std::abs(w.dot(along)) > along_tol) break;
+      top = j;
+    }
+    if (top < 0) continue;
+    ++continued;
+    to_top_beam += r == rows;
+    if (best < 0 || raw[top].z() > raw[best].z()) {
+      best = top;
+      best_row = r - 1;
+    }
+  }
+  if (checked < 3 || continued < o.min_cut_fraction * checked) return;
+  view->continued_top_z_m = raw[best].z();
+  if (to_top_beam >= o.min_cut_fraction * continued) {
+    view->top = Cut::kTopBeam;
+  } else {
+    view->top_gap_m = best_row + 1 < rows ? HorizontalRange(raw[best]) * std::tan(model.GapAbove(best_row)) : 0.0;
+  }
+}
+
 }  // namespace
 
 const char* CutName(Cut cut) {
@@ -244,6 +304,7 @@ ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, cons
     view.top = Cut::kTopBeam;
   } else {
     view.top_gap_m = HorizontalRange(raw[top_point]) * std::tan(model.GapAbove(row_hi));
+    if (o.top_continuation) ContinueTop(scan, image, model, idx, point_rel, point_row, rel_lo, rel_hi, c0, box, o, &view);
   }
 
   // Bottom: the lowest beam, the ground band, or nearer returns just below.

@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,12 @@ struct VisibilityOptions {
   // those beams; 0: off). A beam that steep always returns from a few metres
   // unless something nearer than the minimum range stops it.
   int blind_min_beams = 3;
+  // The face goes on above the cluster's top when the beams over it return
+  // on the same face (within continuation_m): a wall farther than the beams'
+  // spacing allows the clustering to join splits into bands of one or two
+  // beams, each of a bus's height. Its top is then that of the face
+  // (ClusterView::continued_top_z_m). false: the cluster's own top.
+  bool top_continuation = true;
   double min_piece_length_m = 1.5;     // shorter clusters are not analysed (no bus, no piece of a bus face), metres
   double max_hidden_bottom_m = 3.0;    // clusters whose bottom is higher above the ground are not analysed, metres
                                        // (a bus's bottom hidden by a van or a car in front is lower)
@@ -85,6 +92,14 @@ struct ClusterView {
   enum class Under : uint8_t { kUnknown, kOpen, kClosed };
   Under under = Under::kUnknown;
   double top_gap_m = 0.0;    // a measured top: the height between the top's beam and the next beam up at its range, metres
+  // The face goes on above the cluster (VisibilityOptions::top_continuation):
+  // the highest return of its continuation, z in the box's frame, metres;
+  // NaN when it does not. top and top_gap_m are then those of that return.
+  double continued_top_z_m = std::numeric_limits<double>::quiet_NaN();
+  // The object's top: the cluster's, or its face's where that goes on above it.
+  double TopZ(const OrientedBox& box) const {
+    return std::isnan(continued_top_z_m) ? box.TopZ() : std::max(box.TopZ(), continued_top_z_m);
+  }
   double range_m = 0.0;      // horizontal range of the cluster's nearest return, metres
   // A face whose end is in a shadow and that goes on past it (a cluster in
   // line beyond the occluder): the object is at least this long, metres (0: none).

@@ -152,6 +152,10 @@ const FlagGroup<BusClassOptions>& BusClassFlags() {
           Field("bus_tall_min_length_m", "end-on rule: its length at least this, metres", &B::tall_min_length_m),
           Field("bus_tall_min_band_fill", "end-on rule: its 0.3-1.5 m band spans at least this fraction of its width",
                 &B::tall_min_band_fill),
+          Field("bus_tall_face_edges_seen",
+                "end-on rule: the face across the view is measured at both edges (none cut: a facade seen between "
+                "the vehicle's body and the next block may be wider than a bus)",
+                &B::tall_face_edges_seen),
       });
   return group;
 }
@@ -209,6 +213,10 @@ const FlagGroup<VisibilityOptions>& VisibilityFlags() {
                 "it, at least this many beams below the cluster that return just inside the edge return nothing "
                 "(0: off)",
                 &V::blind_min_beams),
+          Field("vis_top_continuation",
+                "the face goes on above a cluster's top when the beams over it return on the same face: the top is "
+                "then the face's (a far wall split into bands of one or two beams)",
+                &V::top_continuation),
           Field("vis_face_min_width_m", "a cluster at least this wide shows an end face (its width measured), metres",
                 &V::face_min_width_m),
           Field("vis_ground_cut_m", "a bottom this close above the ground is cut by the ground removal, metres",

@@ -180,5 +180,36 @@ TEST(BusClassifier, EndFaceSeenStraightOn) {
   EXPECT_NE(d.why_not.find("lower band"), std::string::npos);
 }
 
+// A tall face 2.5 m wide whose one edge is cut (a building's facade seen
+// between the vehicle's own body and the gap to the next block, family
+// seeds 13002, 13011, 13061) may be far wider than a bus: no end-on bus,
+// unless tall_face_edges_seen is off.
+TEST(BusClassifier, AnEndFaceWithAnEdgeCutIsNotABus) {
+  BusClassOptions o;
+  const OrientedBox face = Box(2.6, 0.1, 4.3);
+  for (Cut cut : {Cut::kCrop, Cut::kOccluder, Cut::kUnseen}) {
+    ClusterView v = Seen();
+    v.top = Cut::kTopBeam;
+    v.end_max = cut;
+    o.tall_face_edges_seen = true;
+    BusDecision d = ClassifyBus(face, 2000, 0.0, v, o, 2.5, 0.1);
+    EXPECT_FALSE(d.bus()) << CutName(cut);
+    EXPECT_FALSE(d.possible) << CutName(cut);
+    o.tall_face_edges_seen = false;
+    d = ClassifyBus(face, 2000, 0.0, v, o, 2.5, 0.1);
+    EXPECT_EQ(d.evidence, BusEvidence::kEndOn) << CutName(cut) << ": " << d.why_not;
+  }
+  // An L-shape: the end face across the view, its outer edge cut.
+  ClusterView v = Seen();
+  v.top = Cut::kTopBeam;
+  v.width = Cut::kNone;
+  v.end_max = Cut::kUnseen;  // the side goes on behind the end face
+  o.tall_face_edges_seen = true;
+  const OrientedBox corner = Box(3.0, 2.5, 4.3);  // end face 2.5 m, 3 m of the side
+  EXPECT_EQ(ClassifyBus(corner, 2000, 0.0, v, o, 3.0, 2.45).evidence, BusEvidence::kEndOn);
+  v.width = Cut::kOccluder;
+  EXPECT_FALSE(ClassifyBus(corner, 2000, 0.0, v, o, 3.0, 2.45).bus());
+}
+
 }  // namespace
 }  // namespace skygraph::perception

@@ -177,6 +177,54 @@ TEST(Visibility, WallsAreNotBuses) {
   EXPECT_EQ(r.NumBuses(), 1);
 }
 
+// A building 25-38 m away along the street, its lower part hidden by a row
+// of parked vans (family seeds 13053 and 13070). That far the beams are
+// 0.6-0.9 m apart on its face, more than the clustering's 0.5 m, so the
+// face splits into bands of one beam, 13 m long and (at that grazing
+// angle) 0.5-1 m high. The lowest band has its bottom hidden by the vans
+// and its top, where the next beam is, at a bus's height: without
+// top_continuation it is taken for a bus side. With it, the beams above
+// return on the same face up to the top beam, and the band is a wall.
+TEST(Visibility, AFarWallSplitIntoBandsIsNotABus) {
+  SyntheticStreet s;
+  s.lidar_height_m = 1.5;
+  s.Add(10.0, 25.5, 14.0, 24.0, 20.0);  // a building in front of the next one's end
+  s.Add(25.0, 42.0, 16.0, 26.0, 20.0);  // the building, 13 m of its face seen
+  s.Add(15.0, 45.0, 11.0, 13.0, 2.3);   // the vans (one long row: 30 m, no bus)
+  DetectorOptions on, off;
+  off.visibility.top_continuation = false;
+  int bands_off = 0;
+  {
+    const DetectionResult r = Detect(s, off);
+    bands_off = r.NumBuses();
+  }
+  EXPECT_GE(bands_off, 1) << "the geometry no longer makes a false bus: the test proves nothing";
+  const DetectionResult r = Detect(s, on);
+  EXPECT_EQ(r.NumBuses(), 0);
+  int continued = 0;
+  for (const Detection& d : r.detections) {
+    if (!d.view.analysed || std::isnan(d.view.continued_top_z_m)) continue;
+    ++continued;
+    EXPECT_GT(d.view.continued_top_z_m, d.box.TopZ());
+    EXPECT_EQ(d.view.top, Cut::kTopBeam);  // the face goes on up to the top beam
+  }
+  EXPECT_GE(continued, 1);
+}
+
+// A bus in front of a building: the beams over its top return from the
+// building's face, metres behind it, so its top is its own.
+TEST(Visibility, ABusInFrontOfAWallKeepsItsOwnTop) {
+  SyntheticStreet s;
+  s.lidar_height_m = 1.5;
+  s.Add(-4.0, 8.8, 6.0, 8.5, 4.4, 0.3);  // the bus
+  s.Add(-20.0, 20.0, 11.0, 20.0, 20.0);  // the building 2.5 m behind it
+  const DetectionResult r = Detect(s);
+  const Detection* bus = At(r, 2.0, 6.05);
+  ASSERT_NE(bus, nullptr);
+  EXPECT_TRUE(bus->bus) << bus->why_not_bus;
+  EXPECT_TRUE(std::isnan(bus->view.continued_top_z_m));
+}
+
 // A car parked 0.53 m from a tripod (family seed 12164), inside the
 // sensor's 1 m minimum range: it returns nothing, yet it hides the rear of
 // a bus 3.1 m away. Past the bus's edge on that side even the steep beams,
