@@ -50,9 +50,9 @@ double AlignedLength(const OrientedBox& a, const OrientedBox& b, const FaceMerge
 std::string FaceMergeOptions::Validate() const {
   if (!(max_yaw_deg >= 0.0 && max_yaw_deg < 45.0)) return "face merge: max_yaw_deg must be in [0, 45)";
   if (!(max_offset_m >= 0.0 && max_gap_m >= 0.0)) return "face merge: max_offset_m and max_gap_m must be >= 0";
-  if (!(face_band_m >= 0.0 && face_min_length_m >= 0.0 && face_min_fraction >= 0.0 && face_min_fraction <= 1.0 &&
-        face_upper_m >= 0.0)) {
-    return "face merge: face_band_m, face_min_length_m, face_upper_m must be >= 0 and face_min_fraction in [0, 1]";
+  if (!(face_band_m >= 0.0 && face_front_band_m >= 0.0 && face_min_length_m >= 0.0 && face_min_fraction >= 0.0 &&
+        face_min_fraction <= 1.0 && face_upper_m >= 0.0)) {
+    return "face merge: face_band_m, face_front_band_m, face_min_length_m, face_upper_m must be >= 0 and face_min_fraction in [0, 1]";
   }
   return "";
 }
@@ -142,7 +142,7 @@ bool BusDetector::Screened(const Detection& d, const std::vector<int>& cluster, 
 
 bool BusDetector::TrimToFace(std::vector<int>* cluster, const Detection& d) const {
   const FaceMergeOptions& m = options_.merge;
-  if (m.face_band_m <= 0.0 || d.box.length_m < m.face_min_length_m || d.box.width_m < 2.0 * m.face_band_m ||
+  if (m.face_band_m <= 0.0 || d.box.length_m < m.face_min_length_m || d.box.width_m <= m.face_band_m ||
       d.box.width_m > 3.0 * options_.bus.max_width_m) {
     return false;
   }
@@ -169,8 +169,11 @@ bool BusDetector::TrimToFace(std::vector<int>* cluster, const Detection& d) cons
   const double face = v0 + (mode + 0.5) * kBin;
   std::vector<int> kept;
   int kept_counted = 0;
+  // Towards the sensor (at v = 0) the band ends at face_front_band_m: the face is the bus's near side.
+  const double toward = face > 0.0 ? -1.0 : 1.0;
   for (int i : *cluster) {
-    if (std::abs(objects_[i].head<2>().cast<double>().dot(v) - face) > m.face_band_m) continue;
+    const double dv = objects_[i].head<2>().cast<double>().dot(v) - face;
+    if (std::abs(dv) > (dv * toward > 0.0 ? std::min(m.face_front_band_m, m.face_band_m) : m.face_band_m)) continue;
     kept.push_back(i);
     kept_counted += !by_upper || objects_[i].z() >= upper_z;
   }

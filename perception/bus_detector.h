@@ -34,11 +34,16 @@ namespace skygraph::perception {
 // all points when fewer than 30 are that high); points farther than
 // face_band_m from it are not the face and are left out of the cluster
 // (when the face holds at least face_min_fraction of the points counted).
+// Any cluster wider than face_band_m is looked at, and towards the sensor
+// the band ends at face_front_band_m: a pole 0.26-0.46 m in front of a bus's
+// face (family seed 13194) made a box 0.58 m wide and the extended bus
+// 0.5 m nearer than the bus.
 struct FaceMergeOptions {
   double max_yaw_deg = 6.0;     // directions of the pieces differ by at most this, degrees
   double max_offset_m = 0.4;    // their faces nearer the sensor are at most this apart across, metres
   double max_gap_m = 6.0;       // the gap between them along the face is at most this, metres
   double face_band_m = 0.35;    // a side face seen with clutter: its points are within this of its band, metres (0: off)
+  double face_front_band_m = 0.15;  // ... and no more than this in front of it (towards the sensor: the face is the bus's near side), metres
   double face_min_length_m = 4.0;   // ... for clusters at least this long, metres
   double face_min_fraction = 0.6;   // ... holding at least this fraction of the points
   double face_upper_m = 1.8;        // ... the band found among the points this high above the ground, metres (0: all points)

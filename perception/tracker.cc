@@ -109,6 +109,7 @@ std::string TrackerOptions::Validate() const {
   if (!(lateral_speed_sigma_mps > 0.0)) return "tracker: lateral_speed_sigma_mps must be > 0";
   if (!(rest_speed_mps >= 0.0)) return "tracker: rest_speed_mps must be >= 0";
   if (!(max_overlap >= 0.0 && max_overlap <= 1.0)) return "tracker: max_overlap must be in [0, 1]";
+  if (!(detection_place_s >= 0.0)) return "tracker: detection_place_s must be >= 0";
   return "";
 }
 
@@ -178,6 +179,8 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     if (options_.along_heading) AlongHeading(&t);
     t.box.center_m.head<2>() = t.state.head<2>();
     t.last_bus_s = t.last_seen_s = t_s;
+    t.detected = buses[j].box;
+    t.detected_s = t_s + buses[j].time_offset_s;
     ++t.hits;
   }
   // Tracks not detected as a bus: what do the rays into them say?
@@ -229,6 +232,8 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     t.time_s = t_s + buses[j].time_offset_s;
     t.box = buses[j].box;
     t.last_bus_s = t.last_seen_s = t_s;
+    t.detected = buses[j].box;
+    t.detected_s = t.time_s;
     t.hits = 1;
     tracks_.push_back(t);
   }
@@ -256,8 +261,13 @@ std::vector<Box3> BusTracker::Predict(double t_s, std::vector<int>* ids) const {
   if (ids != nullptr) ids->clear();
   for (const Track& t : tracks_) {
     Box3 b = t.box;
-    const double dt = std::max(0.0, t_s - t.time_s);
-    b.center_m.head<2>() = t.state.head<2>() + dt * t.state.tail<2>();
+    if (options_.detection_place_s > 0.0 && std::abs(t_s - t.detected_s) <= options_.detection_place_s) {
+      b = t.detected;
+      b.center_m.head<2>() += (t_s - t.detected_s) * t.state.tail<2>();
+    } else {
+      const double dt = std::max(0.0, t_s - t.time_s);
+      b.center_m.head<2>() = t.state.head<2>() + dt * t.state.tail<2>();
+    }
     out.push_back(b);
     if (ids != nullptr) ids->push_back(t.id);
   }

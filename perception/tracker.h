@@ -91,6 +91,15 @@ struct TrackerOptions {
   // jumped beyond the gate (its extension flipped, a face joined) starts
   // again beside its old self, which its bus's face then keeps "seen". 0: off.
   double max_overlap = 0.3;
+  // A track detected within this many seconds of the time it is predicted
+  // to is placed where that detection saw it (moved on by the track's
+  // velocity), not at its filtered centre. The tracker's frame is the rig's
+  // dead-reckoned one: an error of the rig's velocity makes every bus drift
+  // in it, sideways too, which a filter whose velocity is along the bus
+  // (along_heading) follows only with a lag (family seed 13077: 0.5-1.1 m
+  // towards the sensor, 14 false marks). The filter then holds the buses a
+  // scan does not detect. 0: always the filtered centre.
+  double detection_place_s = 0.1;
   // The longest a track lives after its last detection, seconds.
   double LongestLife_s() const;
   std::string Validate() const;
@@ -143,6 +152,8 @@ struct Track {
   double last_seen_s = 0.0; // last detected or supported
   double last_face_s = -1e300;  // last scan that saw its face well (not detected)
   int hits = 0;             // detections
+  Box3 detected;            // the last detection's own box
+  double detected_s = -1e300;  // ... and when it was seen (tracker time, the points' mean time)
 };
 
 class BusTracker {
@@ -153,7 +164,8 @@ class BusTracker {
   // them updates.
   using Look = std::function<RayEvidence(const Box3& predicted)>;
   void Update(double t_s, const std::vector<BusMeasurement>& buses, const Look& look);
-  // Every track's box predicted to t_s (>= the last update), with its id.
+  // Every track's box predicted to t_s (>= the last update), with its id
+  // (from its last detection when within detection_place_s of t_s).
   std::vector<Box3> Predict(double t_s, std::vector<int>* ids = nullptr) const;
   const std::vector<Track>& tracks() const { return tracks_; }
   const TrackerOptions& options() const { return options_; }

@@ -244,6 +244,9 @@ const FlagGroup<FaceMergeOptions>& FaceMergeFlags() {
           Field("merge_max_gap_m", "the gap between them along the face is at most this, metres", &F::max_gap_m),
           Field("face_band_m", "a side face with clutter in front: its points within this of its band, metres (0: off)",
                 &F::face_band_m),
+          Field("face_front_band_m",
+                "... and no more than this in front of it (towards the sensor: the face is the bus's near side), metres",
+                &F::face_front_band_m),
           Field("face_min_length_m", "... for clusters at least this long, metres", &F::face_min_length_m),
           Field("face_min_fraction", "... holding at least this fraction of the points", &F::face_min_fraction),
           Field("face_upper_m", "... the band found among the points this high above the ground (above a car or a "
@@ -293,6 +296,11 @@ const FlagGroup<TrackerOptions>& TrackerFlags() {
                 "of two tracks whose footprints overlap by at least this fraction of the smaller one's, the one "
                 "detected longer ago is dropped (0: off)",
                 &T::max_overlap),
+          Field("track_detection_place_s",
+                "a track detected within this many seconds of the epoch is placed where that detection saw it (moved "
+                "on by its velocity), not at its filtered centre, which lags when the rig's dead-reckoned position "
+                "drifts (0: the filtered centre)",
+                &T::detection_place_s),
       });
   return group;
 }

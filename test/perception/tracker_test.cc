@@ -78,6 +78,36 @@ TEST(Tracker, AlongHeadingKeepsTheBusInItsLane) {
   EXPECT_NE(bad.Validate(), "");
 }
 
+// The tracker's frame is the rig's dead-reckoned one: an error of the rig's
+// velocity (here 0.8 m/s across the street) makes a bus beside it drift
+// sideways in that frame although it keeps its lane (family seed 13077).
+// Kept along the bus's axis, the filter lags behind the detections; at
+// the time of a detection the track is placed where it was seen
+// (detection_place_s), later on its filtered state.
+TEST(Tracker, ATrackJustDetectedIsWhereItWasSeen) {
+  const auto run = [](double place_s) {
+    TrackerOptions o;
+    o.detection_place_s = place_s;
+    BusTracker tracker(o);
+    for (int k = 0; k <= 30; ++k) tracker.Update(0.1 * k, {Seen(0.5 * k, 4.0 - 0.08 * k)}, Hidden);
+    return tracker;
+  };
+  const BusTracker filtered = run(0.0), placed = run(0.1);
+  const double seen_y = 4.0 - 0.08 * 30, seen_x = 0.5 * 30;
+  const double lag = filtered.Predict(3.0)[0].center_m.y() - seen_y;
+  EXPECT_GT(lag, 0.3);  // what the filter alone gives
+  const Box3 now = placed.Predict(3.0)[0];
+  EXPECT_NEAR(now.center_m.y(), seen_y, 1e-9);
+  EXPECT_NEAR(now.center_m.x(), seen_x, 1e-9);
+  const Box3 soon = placed.Predict(3.05)[0];  // moved on by the track's velocity
+  EXPECT_NEAR(soon.center_m.x(), seen_x + 0.05 * placed.tracks()[0].state[2], 1e-9);
+  // Past detection_place_s: the filtered state, as without it.
+  EXPECT_NEAR(placed.Predict(3.5)[0].center_m.y(), filtered.Predict(3.5)[0].center_m.y(), 1e-9);
+  TrackerOptions bad;
+  bad.detection_place_s = -1.0;
+  EXPECT_NE(bad.Validate(), "");
+}
+
 TEST(Tracker, GatesAndAssignsNearestFirst) {
   BusTracker tracker{TrackerOptions()};
   tracker.Update(0.0, {Seen(0.0, 4.0), Seen(0.0, -4.0)}, Hidden);

@@ -225,6 +225,28 @@ TEST(Visibility, ABusInFrontOfAWallKeepsItsOwnTop) {
   EXPECT_TRUE(std::isnan(bus->view.continued_top_z_m));
 }
 
+// A pole 0.26-0.46 m in front of a bus's face joins its cluster (family
+// seed 13194): a box 0.6 m wide, its near side 0.5 m in front of the bus,
+// and the extended bus as much nearer. The face band trims it off.
+TEST(Visibility, APoleJustInFrontOfTheFaceIsTrimmedOff) {
+  SyntheticStreet s;
+  s.lidar_height_m = 1.4;
+  s.Add(-4.0, 8.8, 3.0, 5.5, 4.4, 0.3);    // the bus, its face at y = 3.0
+  s.Add(2.0, 2.2, 2.54, 2.74, 4.0);        // the pole
+  DetectorOptions off;
+  off.merge.face_band_m = 0.0;
+  const DetectionResult wide = Detect(s, off);
+  const Detection* untrimmed = At(wide, 5.0, 3.05);
+  ASSERT_NE(untrimmed, nullptr);
+  EXPECT_GT(untrimmed->box.width_m, 0.4);  // pole and face together
+  const DetectionResult r = Detect(s);
+  const Detection* bus = At(r, 5.0, 3.05);
+  ASSERT_NE(bus, nullptr);
+  EXPECT_TRUE(bus->bus) << bus->why_not_bus;
+  EXPECT_LT(bus->box.width_m, 0.3);
+  EXPECT_NEAR(bus->extended.center_m.y(), 4.25, 0.15);  // the bus's own centre
+}
+
 // A car parked 0.53 m from a tripod (family seed 12164), inside the
 // sensor's 1 m minimum range: it returns nothing, yet it hides the rear of
 // a bus 3.1 m away. Past the bus's edge on that side even the steep beams,
