@@ -90,6 +90,18 @@ void BM_FullNoBlind(benchmark::State& state, const BenchScan* s) {
   for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
 }
 
+// The pipeline without the top continuation (visibility.h top_continuation), the end-on
+// edge rule (bus_classifier.h tall_face_edges_seen) and the front band of the face trim
+// (bus_detector.h face_front_band_m): their cost, in the same run.
+void BM_FullNoTopContinuation(benchmark::State& state, const BenchScan* s) {
+  DetectorOptions o = s->options;
+  o.visibility.top_continuation = false;
+  o.bus.tall_face_edges_seen = false;
+  o.merge.face_front_band_m = o.merge.face_band_m;
+  BusDetector detector(o);
+  for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
+}
+
 void BM_Cluster(benchmark::State& state, const BenchScan* s, ClusterMethod method) {
   BusDetector detector{s->options};
   detector.Detect(s->points);
@@ -178,6 +190,7 @@ int main(int argc, char** argv) {
     opts(benchmark::RegisterBenchmark(("full/" + s.name).c_str(), BM_Full, p, ClusterMethod::kGrid));
     opts(benchmark::RegisterBenchmark(("full_no_possible/" + s.name).c_str(), BM_FullNoPossible, p));
     opts(benchmark::RegisterBenchmark(("full_no_blind/" + s.name).c_str(), BM_FullNoBlind, p));
+    opts(benchmark::RegisterBenchmark(("full_no_top/" + s.name).c_str(), BM_FullNoTopContinuation, p));
     opts(benchmark::RegisterBenchmark(("full_pcl/" + s.name).c_str(), BM_Full, p, ClusterMethod::kPcl));
     opts(benchmark::RegisterBenchmark(("cluster_grid/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kGrid));
     opts(benchmark::RegisterBenchmark(("cluster_pcl/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kPcl));
@@ -203,6 +216,8 @@ int main(int argc, char** argv) {
     if (full > 0 && no_possible > 0) std::printf("%s_full_over_no_possible: %.3f\n", s.name.c_str(), full / no_possible);
     const double no_blind = get("full_no_blind");
     if (no_blind > 0) std::printf("%s_full_no_blind_ms: %.3f\n", s.name.c_str(), no_blind);
+    const double no_top = get("full_no_top");
+    if (no_top > 0) std::printf("%s_full_no_top_ms: %.3f\n", s.name.c_str(), no_top);
     if (full > 0 && no_blind > 0) std::printf("%s_full_over_no_blind: %.3f\n", s.name.c_str(), full / no_blind);
     if (full_pcl > 0) std::printf("%s_full_pcl_clustering_ms: %.3f\n", s.name.c_str(), full_pcl);
     if (cg > 0) std::printf("%s_cluster_grid_ms: %.3f\n", s.name.c_str(), cg);
