@@ -219,6 +219,7 @@ int main(int argc, char** argv) {
     const double no_top = get("full_no_top");
     if (no_top > 0) std::printf("%s_full_no_top_ms: %.3f\n", s.name.c_str(), no_top);
     if (full > 0 && no_blind > 0) std::printf("%s_full_over_no_blind: %.3f\n", s.name.c_str(), full / no_blind);
+    if (full > 0 && no_top > 0) std::printf("%s_full_over_no_top: %.3f\n", s.name.c_str(), full / no_top);
     if (full_pcl > 0) std::printf("%s_full_pcl_clustering_ms: %.3f\n", s.name.c_str(), full_pcl);
     if (cg > 0) std::printf("%s_cluster_grid_ms: %.3f\n", s.name.c_str(), cg);
     if (cp > 0) std::printf("%s_cluster_pcl_ms: %.3f\n", s.name.c_str(), cp);

@@ -226,7 +226,7 @@ void BusDetector::Classify(Detection* d, const std::vector<int>& cluster) const 
   cut.end_max = d->view.end_max != Cut::kNone;
   cut.top = d->view.top == Cut::kTopBeam || !d->view.analysed;
   cut.top_gap_m = d->view.top_gap_m;
-  cut.top_z_m = d->view.continued_top_z_m;
+  cut.top_z_m = d->view.TopZ(d->box);
   cut.end_face = decision.end_face;
   if (!d->view.analysed) cut.end_min = cut.end_max = true;
   d->extended = ExtendBox(d->box, options_.bus_size, Eigen::Vector3d::Zero(), d->ground_z_m, cut);  // Fig. 2

@@ -187,7 +187,7 @@ OrientedBox ExtendBox(const OrientedBox& box, const BusSize& size, const Eigen::
   out.length_m = box.length_m + dl;
   out.width_m = box.width_m + dw;
   const double bottom = std::min(box.BottomZ(), ground_z_m);
-  const double seen_top = std::isnan(cut.top_z_m) ? box.TopZ() : std::max(box.TopZ(), cut.top_z_m);
+  const double seen_top = std::isnan(cut.top_z_m) ? box.TopZ() : cut.top_z_m;
   const double top = cut.top ? std::max(seen_top, bottom + size.height_m) : seen_top + 0.5 * cut.top_gap_m;
   out.height_m = top - bottom;
   out.center_m = Eigen::Vector3d(center.x(), center.y(), 0.5 * (top + bottom));

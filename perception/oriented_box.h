@@ -60,7 +60,7 @@ struct CutExtents {
   bool end_max = false;  // the end at +length/2
   bool top = false;      // the top (cut by the highest beam)
   double top_gap_m = 0.0;  // a seen top: height between its beam and the next beam up, metres
-  double top_z_m = std::numeric_limits<double>::quiet_NaN();  // the object's top when above the box's (its face goes on above), metres
+  double top_z_m = std::numeric_limits<double>::quiet_NaN();  // the object's seen top (ClusterView::TopZ; NaN: the box's), metres
   bool end_face = false;   // the box's length axis is across the bus (only its end face is seen)
 };
 

@@ -260,9 +260,9 @@ std::vector<Box3> BusTracker::Predict(double t_s, std::vector<int>* ids) const {
   std::vector<Box3> out;
   if (ids != nullptr) ids->clear();
   for (const Track& t : tracks_) {
-    Box3 b = t.box;
-    if (options_.detection_place_s > 0.0 && std::abs(t_s - t.detected_s) <= options_.detection_place_s) {
-      b = t.detected;
+    const bool placed = options_.detection_place_s > 0.0 && std::abs(t_s - t.detected_s) <= options_.detection_place_s;
+    Box3 b = placed ? t.detected : t.box;
+    if (placed) {
       b.center_m.head<2>() += (t_s - t.detected_s) * t.state.tail<2>();
     } else {
       const double dt = std::max(0.0, t_s - t.time_s);
