@@ -528,8 +528,9 @@ bool LidarNlosMarker::UpdateTrackerWithScan(size_t i, double t_tracker, double t
   const Eigen::Vector3d world = WorldAntennaAt(ts);
   std::vector<perception::BusMeasurement> buses;
   for (const perception::Detection& d : det.value()->detections) {
-    if (!d.bus) continue;
+    if (!d.bus && !(d.possible && tracker->options().possible_updates)) continue;
     perception::BusMeasurement b;
+    b.possible = !d.bus;
     b.box = perception::BoxToEnu(d.extended, antenna_in_lidar_m_, R_enu_lidar);
     b.box.center_m += world;
     b.extension_m = std::max(d.extended.length_m - d.box.length_m, d.extended.width_m - d.box.width_m);

@@ -110,10 +110,13 @@ std::string TrackerOptions::Validate() const {
   if (!(rest_speed_mps >= 0.0)) return "tracker: rest_speed_mps must be >= 0";
   if (!(max_overlap >= 0.0 && max_overlap <= 1.0)) return "tracker: max_overlap must be in [0, 1]";
   if (!(detection_place_s >= 0.0)) return "tracker: detection_place_s must be >= 0";
+  if (!(possible_keep_s >= 0.0)) return "tracker: possible_keep_s must be >= 0";
   return "";
 }
 
-double TrackerOptions::LongestLife_s() const { return std::max({max_hidden_s, face_keep_s, ego_hidden_keep_s}); }
+double TrackerOptions::LongestLife_s() const {
+  return std::max({max_hidden_s, face_keep_s, ego_hidden_keep_s, possible_updates ? possible_keep_s : 0.0});
+}
 
 void BusTracker::AlongHeading(Track* t) const {
   const int k = t->box.half_extent_m.x() >= t->box.half_extent_m.y() ? 0 : 1;  // the long axis
@@ -150,16 +153,18 @@ void BusTracker::PredictTrack(Track* t, double t_s) const {
 void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, const Look& look) {
   for (Track& t : tracks_) PredictTrack(&t, t_s);
   // Gating and global nearest-neighbour assignment.
-  std::vector<std::tuple<double, size_t, size_t>> pairs;
+  // Buses first; a possible bus only updates a confirmed track that no bus updates.
+  std::vector<std::tuple<bool, double, size_t, size_t>> pairs;
   for (size_t i = 0; i < tracks_.size(); ++i) {
     for (size_t j = 0; j < buses.size(); ++j) {
+      if (buses[j].possible && !(options_.possible_updates && tracks_[i].hits >= options_.face_confirm_hits)) continue;
       const double d = (buses[j].box.center_m.head<2>() - tracks_[i].state.head<2>()).norm();
-      if (d <= options_.gate_m) pairs.emplace_back(d, i, j);
+      if (d <= options_.gate_m) pairs.emplace_back(buses[j].possible, d, i, j);
     }
   }
   std::sort(pairs.begin(), pairs.end());
   std::vector<bool> track_used(tracks_.size(), false), bus_used(buses.size(), false);
-  for (const auto& [d, i, j] : pairs) {
+  for (const auto& [possible, d, i, j] : pairs) {
     if (track_used[i] || bus_used[j]) continue;
     track_used[i] = bus_used[j] = true;
     Track& t = tracks_[i];
@@ -178,9 +183,14 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     t.box = buses[j].box;
     if (options_.along_heading) AlongHeading(&t);
     t.box.center_m.head<2>() = t.state.head<2>();
-    t.last_bus_s = t.last_seen_s = t_s;
     t.detected = buses[j].box;
     t.detected_s = t_s + buses[j].time_offset_s;
+    t.last_seen_s = t_s;
+    if (possible) {  // its face is seen where the track says: moved, kept as face-seen, not a detection
+      t.last_face_s = t.last_possible_s = t_s;
+      continue;
+    }
+    t.last_bus_s = t_s;
     ++t.hits;
   }
   // Tracks not detected as a bus: what do the rays into them say?
@@ -211,6 +221,9 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
     if (t.hits >= options_.face_confirm_hits && t_s - t.last_face_s <= options_.max_unseen_s) {
       hidden_s = std::max(hidden_s, options_.face_keep_s);
     }
+    if (t.hits >= options_.face_confirm_hits && t_s - t.last_possible_s <= options_.max_unseen_s) {
+      hidden_s = std::max(hidden_s, options_.possible_keep_s);
+    }
     double unseen_s = options_.max_unseen_s;
     if (ego_hidden[i]) {  // behind the vehicle's own body
       unseen_s = std::max(unseen_s, options_.ego_hidden_keep_s);
@@ -222,7 +235,7 @@ void BusTracker::Update(double t_s, const std::vector<BusMeasurement>& buses, co
   tracks_.resize(kept);
   // New tracks.
   for (size_t j = 0; j < buses.size(); ++j) {
-    if (bus_used[j]) continue;
+    if (bus_used[j] || buses[j].possible) continue;
     Track t;
     t.id = next_id_++;
     t.state << buses[j].box.center_m.head<2>(), 0.0, 0.0;

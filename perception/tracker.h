@@ -21,7 +21,9 @@
 //            position <- P_xv u u^T: a bus moves along its length.
 // Association: a detection can update a track when its centre is within
 // gate_m of the track's predicted centre; pairs are assigned globally
-// nearest first. Unassigned detections start tracks.
+// nearest first. Unassigned detections start tracks. A possible bus
+// (possible_updates) can update a confirmed track that no bus updates, but
+// is not counted as a detection and starts no track.
 //
 // A track not detected as a bus in a scan is looked at (the caller's
 // RayEvidence of the scan's returns along the rays into its predicted box):
@@ -100,6 +102,21 @@ struct TrackerOptions {
   // towards the sensor, 14 false marks). The filter then holds the buses a
   // scan does not detect. 0: always the filtered centre.
   double detection_place_s = 0.1;
+  // A possible bus (BusMeasurement::possible: a face too short or too cut
+  // to be called a bus alone) within gate_m of a confirmed track (detected
+  // as a bus in at least face_confirm_hits scans) that no bus detection
+  // updates in the scan updates that track as a detection would: the
+  // filter, the placement, and its face counted as seen well (face_keep_s).
+  // It is not a detection: it does not count in hits or renew last_bus_s,
+  // and it starts no track. A bus that draws alongside a car whose LiDAR is
+  // on the front bumper is cut by the car's own body at one end; a bus that
+  // then stops while its track still moves on would be seen through and
+  // dropped (family seed 15099: a stopped bus lost for 12 s, 33 missed
+  // marks). false: possible buses do not touch the tracks.
+  bool possible_updates = true;
+  // ... and a track that a possible bus updated within max_unseen_s is
+  // kept up to this long after its last detection, seconds.
+  double possible_keep_s = 8.0;
   // The longest a track lives after its last detection, seconds.
   double LongestLife_s() const;
   std::string Validate() const;
@@ -140,6 +157,7 @@ struct BusMeasurement {
   Box3 box;                 // the extended box
   double extension_m = 0.0; // how much of its length is extended beyond what is seen, metres
   double time_offset_s = 0.0;  // when it was seen, seconds from the scan's time (the mean time of its points)
+  bool possible = false;       // a possible bus, not a bus (TrackerOptions::possible_updates)
 };
 
 struct Track {
@@ -151,6 +169,7 @@ struct Track {
   double last_bus_s = 0.0;  // last detected as a bus
   double last_seen_s = 0.0; // last detected or supported
   double last_face_s = -1e300;  // last scan that saw its face well (not detected)
+  double last_possible_s = -1e300;  // last updated by a possible bus
   int hits = 0;             // detections
   Box3 detected;            // the last detection's own box
   double detected_s = -1e300;  // ... and when it was seen (tracker time, the points' mean time)

@@ -301,6 +301,14 @@ const FlagGroup<TrackerOptions>& TrackerFlags() {
                 "on by its velocity), not at its filtered centre, which lags when the rig's dead-reckoned position "
                 "drifts (0: the filtered centre)",
                 &T::detection_place_s),
+          Field("track_possible_updates",
+                "a possible bus within track_gate_m of a confirmed track that no bus updates moves that track and "
+                "counts as its face seen well (not as a detection; it starts no track)",
+                &T::possible_updates),
+          Field("track_possible_keep_s",
+                "... and a confirmed track that a possible bus updated within track_max_unseen_s is kept up to this "
+                "long after its last detection, seconds",
+                &T::possible_keep_s),
       });
   return group;
 }

@@ -108,6 +108,62 @@ TEST(Tracker, ATrackJustDetectedIsWhereItWasSeen) {
   EXPECT_NE(bad.Validate(), "");
 }
 
+BusMeasurement Possible(double x, double y) {
+  BusMeasurement m = Seen(x, y);
+  m.possible = true;
+  m.extension_m = 4.8;  // 8 m of its face seen
+  return m;
+}
+
+// A bus that draws alongside a car whose LiDAR is on its front bumper and
+// then stops (family seed 15099): the car's body cuts one end of its face,
+// so each scan sees only a possible bus, where the bus stands. The track,
+// still at the bus's 6 m/s, runs past it; the rays then pass through its
+// predicted box and it is dropped. With possible_updates the possible bus
+// moves the confirmed track: it stops with the bus and is kept. A possible
+// bus starts no track and does not move an unconfirmed one.
+TEST(Tracker, APossibleBusMovesAConfirmedTrack) {
+  // The bus stops at x = 6 at t = 1.0 s; the rays see its face where a box
+  // covers most of it and through a box that has run half its length or
+  // more beyond it.
+  const auto look = [](const Box3& b) {
+    return std::abs(b.center_m.x() - 6.0) < 5.0 ? RayEvidence{0, 50, 2} : RayEvidence{0, 3, 40};
+  };
+  const auto run = [&](bool updates, double keep_s, double until_s) {
+    TrackerOptions o;
+    o.possible_updates = updates;
+    o.possible_keep_s = keep_s;
+    BusTracker tracker(o);
+    for (int k = 0; k < 10; ++k) tracker.Update(0.1 * k, {Seen(0.6 * k, 4.0)}, look);
+    for (int k = 10; 0.1 * k <= until_s + 1e-9; ++k) tracker.Update(0.1 * k, {Possible(6.0, 4.0)}, look);
+    return tracker;
+  };
+  const BusTracker plain = run(false, 8.0, 3.0), moved = run(true, 8.0, 3.0);
+  EXPECT_TRUE(plain.tracks().empty());  // seen through once it ran past the bus
+  ASSERT_EQ(moved.tracks().size(), 1u);
+  EXPECT_EQ(moved.tracks()[0].hits, 10);  // a possible bus is not a detection
+  EXPECT_NEAR(moved.tracks()[0].state[2], 0.0, 1.0);  // from 6 m/s
+  EXPECT_NEAR(moved.Predict(3.0)[0].center_m.x(), 6.0, 0.3);
+  EXPECT_EQ(moved.tracks_started(), 1);
+  // Kept possible_keep_s after its last detection (0.9 s), face_keep_s (8 s) at least.
+  EXPECT_EQ(run(true, 8.0, 8.8).tracks().size(), 1u);
+  EXPECT_TRUE(run(true, 8.0, 9.0).tracks().empty());
+  EXPECT_EQ(run(true, 12.0, 12.8).tracks().size(), 1u);
+  EXPECT_TRUE(run(true, 12.0, 13.0).tracks().empty());
+  // No track from a possible bus alone; an unconfirmed track (one detection) is not moved.
+  BusTracker fresh{TrackerOptions()};
+  fresh.Update(0.0, {Possible(0.0, 4.0)}, look);
+  EXPECT_TRUE(fresh.tracks().empty());
+  fresh.Update(0.1, {Seen(6.0, 4.0)}, look);
+  fresh.Update(0.2, {Possible(7.0, 4.0)}, look);
+  ASSERT_EQ(fresh.tracks().size(), 1u);
+  EXPECT_NEAR(fresh.tracks()[0].state[0], 6.0, 1e-9);
+  EXPECT_EQ(fresh.tracks_started(), 1);
+  TrackerOptions bad;
+  bad.possible_keep_s = -1.0;
+  EXPECT_NE(bad.Validate(), "");
+}
+
 TEST(Tracker, GatesAndAssignsNearestFirst) {
   BusTracker tracker{TrackerOptions()};
   tracker.Update(0.0, {Seen(0.0, 4.0), Seen(0.0, -4.0)}, Hidden);
