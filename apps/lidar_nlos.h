@@ -36,8 +36,9 @@ struct LidarNlosOptions {
   std::string method = "geometric";  // NLOS decision: "paper" (Algorithm 2) or "geometric" (ray vs box)
   double match_tolerance_s = 0.05;   // a scan serves the epoch within this time, seconds (half a 10 Hz period)
   double pose_max_gap_s = 1.0;       // pose.csv rows are interpolated across gaps up to this, seconds
-  // Detection pipeline defaults (docs/perception.md). detector.lidar_model
-  // and detector.crop.ego_box, when set, override rig.flags.
+  // Detection pipeline defaults (docs/perception.md). detector.lidar_model,
+  // detector.crop.ego_box and detector.ground.expected_z0_m, when set,
+  // override rig.flags (--lidar_model, --ego_box_m, --lidar_height_m).
   perception::DetectorOptions detector;
   perception::LosOptions los;            // thresholds; its method is set from `method`
   // Overrides of rig.flags (a command-line flag wins over the flag file).
@@ -78,7 +79,7 @@ struct RigFlags {
   std::optional<double> static_heading_deg;
   std::string lidar_model;
   std::optional<perception::AxisBox> ego_box_m;     // --ego_box_m=xmin,ymin,zmin,xmax,ymax,zmax
-  std::optional<double> lidar_height_m;             // informative
+  std::optional<double> lidar_height_m;             // the ground's z0 prior (GroundOptions::expected_z0_m = -H)
   std::optional<perception::LidarTurn> lidar_turn;  // when --lidar_rate_hz is given (with --lidar_rotation, --lidar_scan_start_azimuth_deg)
 };
 Result<RigFlags> ReadRigFlags(const std::string& path);

@@ -168,8 +168,11 @@ int RunScans(const std::vector<std::string>& files, const DetectConfig& c, std::
     buses += r.NumBuses();
     possible += r.NumPossible();
     bar.Clear();
+    char z0[32];
+    std::snprintf(z0, sizeof(z0), "%.2f", r.ground_z0_m);
     std::cout << Basename(path) << ": " << r.input_points << " points, " << r.detections.size() << " clusters, "
-              << r.NumBuses() << " bus(es), " << r.NumPossible() << " possible\n";
+              << r.NumBuses() << " bus(es), " << r.NumPossible() << " possible; ground z0 "
+              << z0 << " m\n";
     std::cout.flush();
     bar.Update(static_cast<int64_t>(&path - files.data()) + 1, static_cast<int64_t>(files.size()));
   }

@@ -49,6 +49,8 @@ std::string GroundOptions::Validate() const {
   if (!(height_m >= 0.0f)) return "ground: height_m must be >= 0";
   if (!(slope >= 0.0f) || !(rise_m >= 0.0f) || !(floor_m >= 0.0f)) return "ground: slope, rise_m and floor_m must be >= 0";
   if (!(mode_min_range_m < mode_max_range_m)) return "ground: mode_min_range_m must be < mode_max_range_m";
+  if (expected_z0_m && !std::isfinite(*expected_z0_m)) return "ground: expected_z0_m must be finite";
+  if (!(expected_window_m > 0.0f)) return "ground: expected_window_m must be > 0";
   return "";
 }
 
@@ -132,8 +134,16 @@ GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m
     const int b = FastFloor((p.z() - kLow) / kBin);
     if (b >= 0 && b < kBins) ++hist[b];
   }
-  int best = 0;
-  for (int b = 1; b < kBins; ++b) {
+  int lo = 0, hi = kBins - 1;
+  if (o.expected_z0_m) {  // the rig's height: the mode near it, when any point is there
+    const int a = std::max(0, FastFloor((*o.expected_z0_m - o.expected_window_m - kLow) / kBin));
+    const int b = std::min(kBins - 1, FastFloor((*o.expected_z0_m + o.expected_window_m - kLow) / kBin));
+    int n = 0;
+    for (int k = a; k <= b; ++k) n += hist[k];
+    if (n > 0) lo = a, hi = b;
+  }
+  int best = lo;
+  for (int b = lo + 1; b <= hi; ++b) {
     if (hist[b] > hist[best]) best = b;
   }
   g.z0_m = kLow + (best + 0.5f) * kBin;

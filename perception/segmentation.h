@@ -54,6 +54,17 @@ struct GroundOptions {
   float floor_m = 1.0f;          // points more than floor_m (+ slope * range) below z0 are noise for the ground grid
   float mode_min_range_m = 2.5f; // ring of points whose height histogram gives z0, metres
   float mode_max_range_m = 25.0f;
+  // The ground's height in the LiDAR frame when the rig says it (rig.flags
+  // --lidar_height_m H: -H). z0 is then the histogram's mode within
+  // expected_window_m of it (the whole histogram when no point lies there).
+  // In a crowded street the road the sensor sees can be fewer points than a
+  // bus's side or a car's roof in one 0.1 m bin: a roof LiDAR 1.72 m high
+  // between two buses 2.4 m and 4.5 m away (family seed 14111) put z0 1.1 m
+  // above the road, took the bus's skirt for ground at its face and its
+  // side for a wall ("closed under"), in all 200 scans. None: estimated
+  // from the scan alone, as before.
+  std::optional<float> expected_z0_m;
+  float expected_window_m = 0.5f;
   std::string Validate() const;
 };
 

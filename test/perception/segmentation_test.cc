@@ -1,6 +1,7 @@
 // Crop, voxel grid and ground removal on synthetic scenes and the real scans.
 #include "perception/segmentation.h"
 
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -100,6 +101,45 @@ TEST(Segmentation, SlopedGroundAndBelowGroundNoise) {
   const GroundModel g = RemoveGround(scene, GroundOptions(), 60.0f, &objects);
   EXPECT_EQ(objects.size(), 21u * 18u);
   EXPECT_NEAR(g.At(25.0f, 5.0f), -1.8f + 0.03f * 25.0f, 0.1f);
+}
+
+// A crowded street (family seed 14111): the road the sensor sees is a
+// sparse strip far out, while a flat roof beside the sensor (here 1.1 m
+// above the road, 3-10 m away) puts more points into one 0.1 m bin. The
+// scan alone takes the roof for the ground; with the rig's height
+// (expected_z0_m = -1.72) z0 is the road, and the roof near the sensor is
+// an object again.
+// A prior with no point near it changes nothing.
+TEST(Segmentation, TheRigsHeightKeepsTheGroundOnTheRoad) {
+  const float road = -1.72f, roof = -0.62f;
+  Points scene;
+  for (float x = 12; x <= 24; x += 0.5f) {
+    for (float y = -1; y <= 1; y += 0.5f) scene.emplace_back(x, y, road);
+  }
+  for (float x = 3; x <= 10; x += 0.1f) {
+    for (float y = 2; y <= 4; y += 0.1f) scene.emplace_back(x, y, roof);
+  }
+  Points objects;
+  GroundOptions o;
+  EXPECT_NEAR(RemoveGround(scene, o, 60.0f, &objects).z0_m, roof, 0.06f);  // the scan alone
+  o.expected_z0_m = road;
+  EXPECT_EQ(o.Validate(), "");
+  const GroundModel g = RemoveGround(scene, o, 60.0f, &objects);
+  EXPECT_NEAR(g.z0_m, road, 0.06f);
+  // The roof is an object again where the slope bound (z0 + 0.06 * range +
+  // 0.4 m) does not reach 0.25 m below it: within 7 m, all of it.
+  const auto near_roof = [&](const Points& pts) {
+    size_t n = 0;
+    for (const Eigen::Vector3f& p : pts) n += std::abs(p.z() - roof) < 1e-4f && p.head<2>().norm() < 7.0f;
+    return n;
+  };
+  EXPECT_GT(near_roof(scene), 300u);
+  EXPECT_EQ(near_roof(objects), near_roof(scene));
+  for (const Eigen::Vector3f& p : objects) EXPECT_NEAR(p.z(), roof, 1e-4f);  // no road point
+  o.expected_z0_m = -4.0f;  // no point within 0.5 m of it: the whole histogram
+  EXPECT_NEAR(RemoveGround(scene, o, 60.0f, &objects).z0_m, roof, 0.06f);
+  o.expected_window_m = 0.0f;
+  EXPECT_NE(o.Validate(), "");
 }
 
 // What OptionsFor fills for a real scan's rig (its model and footprint).
