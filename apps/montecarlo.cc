@@ -228,6 +228,16 @@ std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, double o
           bus.visible_points >= min_visible_points ? kVisibleCategory : kVisibleCategory + 1};
 }
 
+}  // namespace
+
+Proportion MonteCarloSummary::SignalPrecision() const {
+  int nlos = nlos_true_positive;
+  for (const auto& [state, n] : false_marks_by_signal) nlos += state.rfind("nlos", 0) == 0 ? n : 0;
+  return {nlos, nlos_marked};
+}
+
+namespace {
+
 nlohmann::ordered_json JsonProportion(const Proportion& p) {
   return {{"successes", p.successes}, {"trials", p.trials}, {"rate", p.rate()}, {"low", p.low()}, {"high", p.high()}};
 }
@@ -802,6 +812,8 @@ std::string FormatMonteCarloTables(const MonteCarloOptions& o, const MonteCarloS
     out += "false marks by the signal's truth (sim/signals.csv state):";
     for (const auto& [state, n] : s.false_marks_by_signal) out += Fmt(" %s %d", state.c_str(), n);
     out += "\n";
+    out += "marks on NLOS signals (a bus, a building or a vehicle blocks them; the fix's precision, not the "
+           "bus's): " + Cell(s.SignalPrecision()) + "\n";
   }
   if (!s.false_marks_by_reason.empty()) {
     out += "false marks (marked, not blocked) by the marker's reason (solve/nlos.csv, numbers as N) [the signal's "
@@ -891,6 +903,7 @@ Status WriteMonteCarloOutputs(const MonteCarloOptions& o, const MonteCarloSummar
   }
   j["nlos_blocked_unattributed"] = s.blocked_unattributed;
   j["nlos_false_marks_by_signal"] = s.false_marks_by_signal;
+  j["nlos_signal_precision"] = JsonProportion(s.SignalPrecision());
   j["nlos_false_marks_by_reason"] = s.false_marks_by_reason;
   j["nlos_missed_by_reason"] = s.missed_by_reason;
   nlohmann::ordered_json detection = {{"min_visible_points", o.min_visible_points},

@@ -112,6 +112,10 @@ struct MonteCarloSummary {
   // nlos_building, nlos_vehicle, ...): a mark on a signal a building blocks
   // is false for the bus's precision but right for the position fix.
   std::map<std::string, int> false_marks_by_signal;
+  // The marks on signals that are NLOS by anything (blocked by a bus, or a
+  // false mark whose signal is nlos_*): the precision that the position
+  // fix sees, beside the bus's (signal_precision).
+  Proportion SignalPrecision() const;
   // ... and by the marker's reason in nlos.csv (numbers as N), with that
   // state: "bus N blocks the ray [nlos_building]", ...
   std::map<std::string, int> false_marks_by_reason;

@@ -185,6 +185,13 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     false_marks += n;
   }
   EXPECT_EQ(false_marks, all.false_positive);
+  // The fix's precision counts the marks on any NLOS signal: the bus's true
+  // marks and the false ones that a building or a vehicle blocks.
+  int nlos_false = 0;
+  for (const auto& [state, n] : s->false_marks_by_signal) nlos_false += state.rfind("nlos_", 0) == 0 ? n : 0;
+  const Proportion fix = s->SignalPrecision();
+  EXPECT_EQ(fix.trials, s->nlos_marked);
+  EXPECT_EQ(fix.successes, s->nlos_true_positive + nlos_false);
   int false_by_reason = 0;
   for (const auto& [reason, n] : s->false_marks_by_reason) {
     EXPECT_NE(reason.find(" ["), std::string::npos) << reason;  // with the signal's state
@@ -217,6 +224,7 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_LE(nlos.at("recall_low").get<double>(), nlos.at("recall").get<double>());
   EXPECT_GE(nlos.at("recall_high").get<double>(), nlos.at("recall").get<double>());
   EXPECT_EQ(json.at("scenes").get<int>(), 3);
+  EXPECT_EQ(json.at("nlos_signal_precision").at("successes").get<int>(), fix.successes);
   EXPECT_TRUE(json.at("nlos_categories").contains("bus < 3 m"));
   EXPECT_TRUE(json.at("nlos_categories").contains("end-on"));
   EXPECT_EQ(json.at("detection").at("by_distance").size(), o.distance_bins_m.size() - 1);
