@@ -284,9 +284,7 @@ Result<std::unique_ptr<LidarNlosMarker>> LidarNlosMarker::Open(const LogPaths& l
     }
   }
   if (!detector.crop.ego_box && rig.ego_box_m) detector.crop.ego_box = rig.ego_box_m;
-  if (!detector.ground.expected_z0_m && rig.lidar_height_m) {
-    detector.ground.expected_z0_m = static_cast<float>(-*rig.lidar_height_m);
-  }
+  if (!detector.ground.expected_z0_m && rig.lidar_height_m) detector.ground.expected_z0_m = -*rig.lidar_height_m;
   std::unique_ptr<LidarNlosMarker> m(new LidarNlosMarker(options, detector));
   m->warnings_ = std::move(warnings);
   m->scans_ = std::move(scans.value());

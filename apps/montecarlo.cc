@@ -232,7 +232,7 @@ std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, double o
 
 Proportion MonteCarloSummary::SignalPrecision() const {
   int nlos = nlos_true_positive;
-  for (const auto& [state, n] : false_marks_by_signal) nlos += state.rfind("nlos", 0) == 0 ? n : 0;
+  for (const auto& [state, n] : false_marks_by_signal) nlos += state.rfind("nlos_", 0) == 0 ? n : 0;
   return {nlos, nlos_marked};
 }
 

@@ -136,8 +136,9 @@ GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m
   }
   int lo = 0, hi = kBins - 1;
   if (o.expected_z0_m) {  // the rig's height: the mode near it, when any point is there
-    const int a = std::max(0, FastFloor((*o.expected_z0_m - o.expected_window_m - kLow) / kBin));
-    const int b = std::min(kBins - 1, FastFloor((*o.expected_z0_m + o.expected_window_m - kLow) / kBin));
+    const float z = static_cast<float>(*o.expected_z0_m);
+    const int a = std::max(0, FastFloor((z - o.expected_window_m - kLow) / kBin));
+    const int b = std::min(kBins - 1, FastFloor((z + o.expected_window_m - kLow) / kBin));
     int n = 0;
     for (int k = a; k <= b; ++k) n += hist[k];
     if (n > 0) lo = a, hi = b;

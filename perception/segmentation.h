@@ -63,7 +63,7 @@ struct GroundOptions {
   // above the road, took the bus's skirt for ground at its face and its
   // side for a wall ("closed under"), in all 200 scans. None: estimated
   // from the scan alone, as before.
-  std::optional<float> expected_z0_m;
+  std::optional<double> expected_z0_m;
   float expected_window_m = 0.5f;
   std::string Validate() const;
 };

@@ -84,21 +84,10 @@ const FlagGroup<GroundOptions>& GroundFlags() {
           Numbers<G, float>("ground_mode_range_m",
                             "min,max horizontal distance of the points whose height histogram gives z0, metres",
                             {&G::mode_min_range_m, &G::mode_max_range_m}),
-          Custom<G, std::string>(
-              "ground_expected_z0_m",
-              "the ground's height in the LiDAR frame: z0 is the histogram's mode near it, metres ("": minus the "
-              "log's --lidar_height_m, none without one)",
-              [](const G& o) { return o.expected_z0_m ? FormatNumber(*o.expected_z0_m) : std::string(); },
-              [](const std::string& text, G* o) {
-                if (text.empty()) {
-                  o->expected_z0_m.reset();
-                  return Status::Ok();
-                }
-                auto z = ParseNumberList("ground_expected_z0_m", text, 1);
-                if (!z.ok()) return z.status();
-                o->expected_z0_m = static_cast<float>(z.value()[0]);
-                return Status::Ok();
-              }),
+          Optional("ground_expected_z0_m",
+                   "the ground's height in the LiDAR frame: z0 is the histogram's mode near it, metres (\"\": minus "
+                   "the log's --lidar_height_m, none without one)",
+                   &G::expected_z0_m),
           Field("ground_expected_window_m",
                 "... within this much of it (the whole histogram when no point lies there), metres",
                 &G::expected_window_m),
