@@ -7,6 +7,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
@@ -127,6 +128,8 @@ struct TruthVehicle {
   bool moving = false;
   double occluded_fraction = 0.0;
   bool end_on = false;
+  double visible_length_m = std::numeric_limits<double>::quiet_NaN();  // NaN: not in the file (older logs); 0: no points
+  double visible_top_m = std::numeric_limits<double>::quiet_NaN();
   // True when p (LiDAR frame) is inside the footprint grown by margin_m.
   bool Contains(const Eigen::Vector2d& p, double margin_m) const {
     const Eigen::Vector2d d = p - center;
@@ -177,6 +180,10 @@ Result<std::map<std::string, ScanTruth>> ReadObjects(const std::string& path) {
     v.moving = f[14] == "1";
     v.occluded_fraction = std::strtod(f[15].c_str(), &end);
     v.end_on = f[16] == "1";
+    if (f.size() >= 19) {  // empty: no point on it, nothing seen
+      v.visible_length_m = f[17].empty() ? 0.0 : std::strtod(f[17].c_str(), &end);
+      v.visible_top_m = f[18].empty() ? 0.0 : std::strtod(f[18].c_str(), &end);
+    }
     if (!v.center.allFinite() || !(v.length_m > 0.0)) return R::Error(path + ": bad row for scan " + f[0]);
     ScanTruth& s = out[f[0]];
     s.tow_s = std::strtod(f[2].c_str(), &end);
@@ -199,12 +206,14 @@ const char* const kCategories[] = {"all",          "bus < 3 m",     "bus 3-8 m",
                                    "bus static",   "bus moving",    "rig static",     "rig moving",
                                    "occluded",     "not occluded",  "end-on",         "side-on",
                                    "LiDAR tripod", "LiDAR car roof", "LiDAR bumper",  "bus visible",
-                                   "bus hidden",   "no bus in range", "C/N0 fade < 2.5 dB", "C/N0 fade >= 2.5 dB"};
+                                   "bus hidden",   "no bus in range", "C/N0 fade < 2.5 dB", "C/N0 fade >= 2.5 dB",
+                                   "seen as a truck", "seen beyond a truck"};
 constexpr int kMountCategory = 12;   // + Mount
 constexpr int kVisibleCategory = 15;  // visible, then hidden
 constexpr int kNoBusCategory = 17;
 constexpr int kFadeCategory = 18;     // the scene's receiver: C/N0 fading below 2.5 dB-Hz, then from it
 constexpr double kFadeSplit_dbhz = 2.5;
+constexpr int kTruckCategory = 20;   // seen as a truck, then beyond one (MonteCarloOptions::truck_length_m)
 
 // Where the scene's LiDAR is (a car's LiDAR below the roof is on its front
 // bumper, and the car's body hides what is behind it).
@@ -216,16 +225,23 @@ Mount MountOf(const sim::ScenarioOptions& s) {
 
 // A bus is "visible" in a scan with at least min_visible_points returns on
 // it (the buses whose detection is scored), else "hidden".
-std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, double occluded_min, Mount mount,
-                              int min_visible_points) {
-  return {0,
-          bus.distance_m < 3.0 ? 1 : (bus.distance_m < 8.0 ? 2 : 3),
-          bus.moving ? 5 : 4,
-          rig_moving ? 7 : 6,
-          bus.occluded_fraction >= occluded_min ? 8 : 9,
-          bus.end_on ? 10 : 11,
-          kMountCategory + mount,
-          bus.visible_points >= min_visible_points ? kVisibleCategory : kVisibleCategory + 1};
+// A bus is "seen as a truck" when the part of it its points cover is within a
+// box truck's size (MonteCarloOptions::truck_length_m, truck_top_m), a bus
+// with no point on it too; neither of the two in a log that predates the columns.
+std::vector<int> CategoriesOf(const TruthVehicle& bus, bool rig_moving, Mount mount, const MonteCarloOptions& o) {
+  std::vector<int> cats = {0,
+                           bus.distance_m < 3.0 ? 1 : (bus.distance_m < 8.0 ? 2 : 3),
+                           bus.moving ? 5 : 4,
+                           rig_moving ? 7 : 6,
+                           bus.occluded_fraction >= o.occluded_min_fraction ? 8 : 9,
+                           bus.end_on ? 10 : 11,
+                           kMountCategory + mount,
+                           bus.visible_points >= o.min_visible_points ? kVisibleCategory : kVisibleCategory + 1};
+  if (!std::isnan(bus.visible_length_m) && !std::isnan(bus.visible_top_m)) {
+    const bool truck = bus.visible_length_m <= o.truck_length_m && bus.visible_top_m <= o.truck_top_m;
+    cats.push_back(truck ? kTruckCategory : kTruckCategory + 1);
+  }
+  return cats;
 }
 
 }  // namespace
@@ -272,6 +288,7 @@ std::string MonteCarloOptions::Validate() const {
   for (const std::string& m : modes) ne = ne || (m.size() > 3 && m.compare(m.size() - 3, 3, "_ne") == 0);
   if (!ne) return "montecarlo: the modes need one that uses the NLOS marks (wls_esf_ne, fgo_ne or window_ne)";
   if (min_visible_points < 1) return "montecarlo: min_visible_points must be >= 1";
+  if (!(truck_length_m > 0.0) || !(truck_top_m > 0.0)) return "montecarlo: truck_length_m and truck_top_m must be > 0";
   if (!(occluded_min_fraction > 0.0 && occluded_min_fraction <= 1.0)) {
     return "montecarlo: occluded_min_fraction must be in (0, 1]";
   }
@@ -529,7 +546,7 @@ class SceneRun {
       std::vector<int> cats = {0};
       if (bus != nullptr) {
         const bool rig_moving = scene.Rig(tow - start_tow_s).speed_mps > kMovingSpeed_mps;
-        cats = CategoriesOf(*bus, rig_moving, o_.occluded_min_fraction, mount_, o_.min_visible_points);
+        cats = CategoriesOf(*bus, rig_moving, mount_, o_);
       } else if (!b) {
         cats.push_back(kNoBusCategory);
       } else {
@@ -613,7 +630,7 @@ class SceneRun {
         if (!found) ++sum_->epoch_missed_by_history[DetectionHistory(v.id, tow) + " [" + kCategories[kMountCategory + mount_] + "]"];
         sum_->epoch_within_8m.successes += found;
         ++sum_->epoch_within_8m.trials;
-        for (int cat : CategoriesOf(v, rig_moving, o_.occluded_min_fraction, mount_, o_.min_visible_points)) {
+        for (int cat : CategoriesOf(v, rig_moving, mount_, o_)) {
           if (cat >= 1 && cat <= 3) continue;  // distance
           sum_->epoch_by_category[cat].detected.successes += found;
           ++sum_->epoch_by_category[cat].detected.trials;
@@ -702,7 +719,7 @@ class SceneRun {
       if (v.distance_m < 8.0) {
         sum_->within_8m.successes += found;
         ++sum_->within_8m.trials;
-        for (int cat : CategoriesOf(v, rig_moving, o_.occluded_min_fraction, mount_, o_.min_visible_points)) {
+        for (int cat : CategoriesOf(v, rig_moving, mount_, o_)) {
           if (cat >= 1 && cat <= 3) continue;  // distance: the bins
           sum_->by_category[cat].detected.successes += found;
           ++sum_->by_category[cat].detected.trials;

@@ -48,6 +48,12 @@ struct MonteCarloOptions {
   bool keep_scans = false;               // keep each scene's lidar/*.pcd (~130 MB a scene) after scoring
   int min_visible_points = 200;          // detection is scored for buses with at least this many points in a scan
   double occluded_min_fraction = 0.1;    // a bus is "occluded" when at least this part of its silhouette is hidden
+  // A bus "seen as a truck" in a scan: the part its points cover (sim/objects.csv
+  // visible_length_m, visible_top_m) is no longer and no higher than the family's
+  // largest distractor, a box truck (7.5 x 2.4 x 3.3 m body 0.3 m off the road;
+  // bus_classifier.h allows trucks up to 8 m); else "seen beyond a truck".
+  double truck_length_m = 8.0;
+  double truck_top_m = 3.6;
   double match_distance_m = 2.0;         // a detected bus is that bus when its extended centre is this close ...
   double match_margin_m = 1.0;           // ... or its measured centre within its footprint grown by this, metres
   std::vector<double> distance_bins_m{0.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 40.0, 70.0};  // detection rate bins, metres

@@ -51,10 +51,6 @@ float IntensityOf(ObjectKind kind) {
   return 30.0f;
 }
 
-bool IsVehicle(ObjectKind k) {
-  return k == ObjectKind::kBus || k == ObjectKind::kCar || k == ObjectKind::kVan || k == ObjectKind::kTruck;
-}
-
 double WrapPi(double a) {
   a = std::fmod(a + kPi, 2.0 * kPi);
   if (a < 0.0) a += 2.0 * kPi;

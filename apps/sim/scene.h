@@ -17,6 +17,10 @@ namespace skygraph::sim {
 enum class ObjectKind { kBuilding, kBus, kCar, kVan, kTruck, kEgoCar, kPedestrian, kPole, kGround };
 const char* ObjectKindName(ObjectKind kind);
 constexpr unsigned KindBit(ObjectKind kind) { return 1u << static_cast<unsigned>(kind); }
+// A vehicle of the scenario (not the rig's own car).
+constexpr bool IsVehicle(ObjectKind k) {
+  return k == ObjectKind::kBus || k == ObjectKind::kCar || k == ObjectKind::kVan || k == ObjectKind::kTruck;
+}
 
 // A box whose edges are vertical or horizontal, rotated about the vertical by yaw.
 struct Box {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdarg>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -199,7 +200,24 @@ struct ObjectTruth {
   bool moving = false;
   double occluded_fraction = 0.0;
   bool end_on = false;
+  // The part of it that the scan's points cover, in the vehicle's own frame
+  // at the index time (each point moved back by the vehicle's motion since):
+  // extent along its length axis, and the highest point above the road.
+  // NaN without points.
+  double visible_length_m = std::numeric_limits<double>::quiet_NaN();
+  double visible_top_m = std::numeric_limits<double>::quiet_NaN();
 };
+
+// The vehicles' velocity: their motion over this step after the index time.
+constexpr double kVelocityStep_s = 0.01;
+
+// "%.2f", or "" for NaN.
+std::string OptionalMetres(double v) {
+  if (std::isnan(v)) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.2f", v);
+  return buf;
+}
 
 // Horizontal angle at p between the directions to a and b, radians.
 double AngleBetween(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -211,7 +229,37 @@ std::vector<ObjectTruth> VehiclesInScan(const Scene& scene, const RigState& rig,
                                         double t_s, double max_range_m) {
   std::vector<ObjectTruth> out;
   const double lidar_yaw = std::atan2(rig.R_enu_lidar(1, 0), rig.R_enu_lidar(0, 0));
-  for (const VehicleState& v : scene.Vehicles(t_s)) {
+  // Each vehicle's points in ENU, from the rig's pose at the point's own time
+  // (the columns share a time: one pose per column).
+  const std::vector<VehicleState> now = scene.Vehicles(t_s);
+  const std::vector<VehicleState> soon = scene.Vehicles(t_s + kVelocityStep_s);
+  struct Extent {
+    double a_lo = std::numeric_limits<double>::infinity(), a_hi = -a_lo, top = -a_lo;
+  };
+  std::map<int, Extent> extent;
+  std::map<int, size_t> index;
+  for (size_t k = 0; k < now.size(); ++k) index[now[k].box.id] = k;
+  RigState at = rig;
+  float at_time = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < returns.id.size(); ++i) {
+    if (!IsVehicle(returns.kind[i])) continue;
+    const auto it = index.find(returns.id[i]);
+    if (it == index.end() || it->second >= soon.size()) continue;
+    if (!(returns.time_s[i] == at_time)) {
+      at_time = returns.time_s[i];
+      at = scene.Rig(t_s + at_time);
+    }
+    const Box& b = now[it->second].box;
+    const Eigen::Vector2d vel = (soon[it->second].box.center_en - b.center_en) / kVelocityStep_s;
+    const Eigen::Vector3d p = at.lidar_enu_m + at.R_enu_lidar * (returns.dir_lidar[i].cast<double>() * returns.range_m[i]);
+    const Eigen::Vector2d q = p.head<2>() - vel * at_time - b.center_en;
+    const double a = std::cos(b.yaw_rad) * q.x() + std::sin(b.yaw_rad) * q.y();
+    Extent& e = extent[b.id];
+    e.a_lo = std::min(e.a_lo, a);
+    e.a_hi = std::max(e.a_hi, a);
+    e.top = std::max(e.top, p.z());
+  }
+  for (const VehicleState& v : now) {
     const Box& b = v.box;
     // The sensor in the vehicle's frame (a along its length, l across).
     const Eigen::Vector2d d = rig.lidar_enu_m.head<2>() - b.center_en;
@@ -242,6 +290,10 @@ std::vector<ObjectTruth> VehiclesInScan(const Scene& scene, const RigState& rig,
                               ? AngleBetween(p, {-b.half_length_m, ls}, {b.half_length_m, ls})
                               : 0.0;
       t.end_on = end > side;
+    }
+    if (const auto e = extent.find(b.id); e != extent.end()) {
+      t.visible_length_m = e->second.a_hi - e->second.a_lo;
+      t.visible_top_m = e->second.top;
     }
     out.push_back(t);
   }
@@ -645,7 +697,8 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
     LidarScanner scanner(scene, lo);
     auto objects_csv = OpenCsv(out_dir + "/sim/objects.csv",
                                "scan_file,gps_week,gps_tow_s,object_id,kind,cx_m,cy_m,cz_m,yaw_rad,length_m,width_m,"
-                               "height_m,visible_points,distance_m,moving,occluded_fraction,end_on");
+                               "height_m,visible_points,distance_m,moving,occluded_fraction,end_on,visible_length_m,"
+                               "visible_top_m");
     if (!objects_csv.ok()) return objects_csv.status();
     const bool with_time = o.lidar_distortion && o.lidar_time_field;
     perception::Scan scan;
@@ -663,11 +716,12 @@ Result<SimulationReport> SimulateLog(const ScenarioOptions& options, const std::
       std::fprintf(index_csv->get(), "%d,%.3f,%s\n", t.week(), t.tow_s(), file.c_str());
       const RigState rig = scene.Rig(t_rel);
       for (const ObjectTruth& v : VehiclesInScan(scene, rig, returns, t_rel, o.lidar_max_range_m)) {
-        std::fprintf(objects_csv.value()->get(), "%s,%d,%.3f,%d,%s,%.3f,%.3f,%.3f,%.5f,%.2f,%.2f,%.2f,%d,%.3f,%d,%.4f,%d\n",
+        std::fprintf(objects_csv.value()->get(), "%s,%d,%.3f,%d,%s,%.3f,%.3f,%.3f,%.5f,%.2f,%.2f,%.2f,%d,%.3f,%d,%.4f,%d,%s,%s\n",
                      file.c_str(), t.week(), t.tow_s(), v.id, VehicleTypeName(v.type), v.center_lidar_m.x(),
                      v.center_lidar_m.y(), v.center_lidar_m.z(), v.yaw_lidar_rad, v.size_m.x(), v.size_m.y(),
                      v.size_m.z(), v.visible_points, v.distance_m, v.moving ? 1 : 0, v.occluded_fraction,
-                     v.end_on ? 1 : 0);
+                     v.end_on ? 1 : 0, OptionalMetres(v.visible_length_m).c_str(),
+                     OptionalMetres(v.visible_top_m).c_str());
       }
       ++report.scans;
     }

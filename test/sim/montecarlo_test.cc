@@ -97,7 +97,7 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     for (int c : cats) n += s->categories[c].*field;
     return n;
   };
-  ASSERT_EQ(s->categories.size(), 20u);
+  ASSERT_EQ(s->categories.size(), 22u);
   const NlosCategory& no_bus = s->categories[17];
   ASSERT_EQ(no_bus.name, "no bus in range");
   EXPECT_EQ(no_bus.true_positive + no_bus.false_negative, 0);  // blocked satellite-epochs always have their bus
@@ -113,6 +113,7 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
     EXPECT_EQ(total({12, 13, 14}, field), owned);  // the LiDAR's mount
     EXPECT_EQ(total({15, 16}, field), owned);      // the bus visible in the epoch's scan or hidden
     EXPECT_EQ(total({18, 19}, field), all.*field);  // the scene's receiver: every satellite-epoch
+    EXPECT_EQ(total({20, 21}, field), owned);      // seen as a truck or beyond one: every bus has its points' extent
   }
   int missed = 0;
   for (const auto& [reason, n] : s->missed_by_reason) missed += n;
@@ -121,6 +122,8 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_EQ(s->categories[19].name, "C/N0 fade >= 2.5 dB");
   EXPECT_EQ(s->categories[12].name, "LiDAR tripod");
   EXPECT_EQ(s->categories[16].name, "bus hidden");
+  EXPECT_EQ(s->categories[20].name, "seen as a truck");
+  EXPECT_EQ(s->categories[21].name, "seen beyond a truck");
   // Detection: the distance bins add up to the per-scene counts.
   int trials = 0, found = 0, scene_trials = 0, scene_found = 0, false_buses = 0;
   for (const DetectionBin& b : s->by_distance) trials += b.detected.trials, found += b.detected.successes;
@@ -136,6 +139,8 @@ TEST(MonteCarlo, FewScenesProduceConsistentTables) {
   EXPECT_EQ(found, scene_found);
   EXPECT_EQ(false_buses, s->false_buses);
   EXPECT_EQ(s->by_category[0].detected.trials, s->within_8m.trials);
+  // Every bus scored for detection has points, so it is seen as a truck or beyond one.
+  EXPECT_EQ(s->by_category[20].detected.trials + s->by_category[21].detected.trials, s->within_8m.trials);
   // The buses the NLOS decision held at the epochs: the scenes add up, every
   // served epoch is scored, and the mount categories partition "all".
   int checks = 0, held = 0;

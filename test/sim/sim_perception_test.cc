@@ -45,8 +45,8 @@ std::map<std::string, std::vector<TrueVehicle>> ReadObjects(const std::string& p
     std::stringstream ss(line);
     std::string item;
     while (std::getline(ss, item, ',')) f.push_back(item);
-    EXPECT_EQ(f.size(), 17u) << line;
-    if (f.size() != 17u) continue;
+    EXPECT_GE(f.size(), 17u) << line;  // 19 since visible_length_m, visible_top_m (empty: no points)
+    if (f.size() < 17u) continue;
     out[f[0]].push_back(TrueVehicle{f[4], Eigen::Vector2d(std::stod(f[5]), std::stod(f[6])), std::stoi(f[12])});
   }
   return out;

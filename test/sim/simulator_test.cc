@@ -432,7 +432,7 @@ TEST(Simulator, ObjectsCsvAgreesWithThePoints) {
   ASSERT_EQ(rows.size(), 60u);  // 30 scans x (bus, truck)
   int checked = 0;
   for (const auto& row : rows) {
-    ASSERT_EQ(row.size(), 17u);
+    ASSERT_EQ(row.size(), 19u);
     auto scan = perception::ReadScan(dir + "/lidar/" + row[0]);
     ASSERT_TRUE(scan.ok()) << scan.message();
     ASSERT_EQ(scan->time_s.size(), scan->points.size());
@@ -442,13 +442,25 @@ TEST(Simulator, ObjectsCsvAgreesWithThePoints) {
     const bool truck = row[4] == "truck";
     const double v = truck ? 8.0 : 0.0;  // the rig is parked: the truck moves +x in the LiDAR frame
     // Points inside the true box at each point's own time (5 cm margin).
+    // Their extent along the box (moved back to the index time) and their highest point above the road.
     int inside = 0;
+    double a_lo = 1e9, a_hi = -1e9, top = -1e9;
     for (size_t i = 0; i < scan->points.size(); ++i) {
       const Eigen::Vector3f& p = scan->points[i];
-      inside += std::abs(p.x() - (cx + v * scan->time_s[i])) < half_l + 0.05 && std::abs(p.y() - cy) < half_w + 0.05 &&
-                std::abs(p.z() - cz) < half_h + 0.05;
+      const double a = p.x() - (cx + v * scan->time_s[i]);
+      if (std::abs(a) < half_l + 0.05 && std::abs(p.y() - cy) < half_w + 0.05 && std::abs(p.z() - cz) < half_h + 0.05) {
+        ++inside;
+        a_lo = std::min(a_lo, a);
+        a_hi = std::max(a_hi, a);
+        top = std::max(top, p.z() + o.lidar_height_m);
+      }
     }
     EXPECT_EQ(std::stoi(row[12]), inside) << row[0] << " " << row[4];
+    ASSERT_GT(inside, 0);
+    EXPECT_NEAR(std::stod(row[17]), a_hi - a_lo, 0.011) << row[0] << " " << row[4];  // written with 2 decimals
+    EXPECT_NEAR(std::stod(row[18]), top, 0.011) << row[0] << " " << row[4];
+    EXPECT_LT(std::stod(row[17]), 2.0 * half_l + 1e-9);
+    EXPECT_LT(std::stod(row[18]), cz + half_h + o.lidar_height_m + 1e-9);
     EXPECT_EQ(row[14], truck ? "1" : "0");
     if (!truck) {
       EXPECT_NEAR(std::stod(row[13]), 5.9 - 1.25 - 2.0, 1e-3);  // the bus's near face
