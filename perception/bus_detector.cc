@@ -54,6 +54,9 @@ std::string FaceMergeOptions::Validate() const {
         face_min_fraction <= 1.0 && face_upper_m >= 0.0)) {
     return "face merge: face_band_m, face_front_band_m, face_min_length_m, face_upper_m must be >= 0 and face_min_fraction in [0, 1]";
   }
+  if (!(row_gap_m >= 0.0 && row_step_m >= 0.0 && row_min_length_m >= 0.0)) {
+    return "face merge: row_gap_m, row_step_m and row_min_length_m must be >= 0";
+  }
   return "";
 }
 
@@ -138,6 +141,68 @@ bool BusDetector::Screened(const Detection& d, const std::vector<int>& cluster, 
     if (static_cast<double>(p.z()) * std::abs(p.z()) >= t2 * (p.x() * p.x() + p.y() * p.y())) return true;
   }
   return false;
+}
+
+bool BusDetector::SplitRow(std::vector<int>* cluster, const Detection& d, const Points& raw,
+                           const std::vector<uint16_t>& ring, std::vector<int>* rest) const {
+  const FaceMergeOptions& m = options_.merge;
+  if (m.row_gap_m <= 0.0 || d.box.length_m < m.row_min_length_m || cluster->size() < 40) return false;
+  const Eigen::Vector2d u = d.box.LengthAxis();
+  struct P {
+    double u, z;
+    bool top_beam;  // on the highest beam: the object may go on above it
+    int index;
+  };
+  const int top = sensor_->beams() - 1;
+  const double top_rad = sensor_->highest_rad();
+  const double top_gap = top > 0 ? top_rad - sensor_->beam_elevation_rad[top - 1] : 0.0;
+  std::vector<P> p;
+  p.reserve(cluster->size());
+  for (int i : *cluster) {
+    const Eigen::Vector3f& q = objects_[i];
+    const int k = object_index_[i];
+    bool on_top;
+    if (!ring.empty()) {
+      on_top = ring[k] >= top;
+    } else {
+      const Eigen::Vector3f& w = raw[k];
+      on_top = std::atan2(w.z(), std::hypot(w.x(), w.y())) >= top_rad - 0.5 * top_gap;
+    }
+    p.push_back(P{u.dot(Eigen::Vector2d(q.x(), q.y())), q.z() - d.ground_z_m, on_top, i});
+  }
+  std::sort(p.begin(), p.end(), [](const P& a, const P& b) { return a.u < b.u; });
+  // Prefix and suffix tops (highest point, and whether it is on the top beam).
+  const size_t n = p.size();
+  std::vector<double> left(n), right(n);
+  std::vector<bool> left_cut(n), right_cut(n);
+  for (size_t k = 0; k < n; ++k) {
+    const bool higher = k == 0 || p[k].z > left[k - 1];
+    left[k] = higher ? p[k].z : left[k - 1];
+    left_cut[k] = higher ? p[k].top_beam : left_cut[k - 1];
+  }
+  for (size_t k = n; k-- > 0;) {
+    const bool higher = k == n - 1 || p[k].z > right[k + 1];
+    right[k] = higher ? p[k].z : right[k + 1];
+    right_cut[k] = higher ? p[k].top_beam : right_cut[k + 1];
+  }
+  constexpr size_t kMinSide = 20;
+  size_t best = 0;
+  double best_step = 0.0;
+  for (size_t k = kMinSide; k + kMinSide <= n; ++k) {
+    if (p[k].u - p[k - 1].u < m.row_gap_m) continue;
+    // The lower side's top must be measured (not on the top beam).
+    const double l = left[k - 1], r = right[k];
+    const double step = l < r ? (left_cut[k - 1] ? 0.0 : r - l) : (right_cut[k] ? 0.0 : l - r);
+    if (step >= m.row_step_m && step > best_step) {
+      best_step = step;
+      best = k;
+    }
+  }
+  if (best == 0) return false;
+  cluster->clear();
+  rest->clear();
+  for (size_t k = 0; k < n; ++k) (k < best ? cluster : rest)->push_back(p[k].index);
+  return true;
 }
 
 bool BusDetector::TrimToFace(std::vector<int>* cluster, const Detection& d) const {
@@ -334,6 +399,15 @@ DetectionResult BusDetector::Detect(const Points& scan, const Points& raw, const
   clusters_ = EuclideanClusters(objects_, options_.cluster, options_.cluster_method);  // Algorithm 1
   r.detections.reserve(clusters_.size());
   for (const std::vector<int>& c : clusters_) r.detections.push_back(Measure(c, ground));
+  // Vehicles in a row: each side of a split is a cluster of its own (the
+  // second appended, and looked at again).
+  for (size_t i = 0; i < clusters_.size(); ++i) {
+    std::vector<int> rest;
+    if (!SplitRow(&clusters_[i], r.detections[i], raw, ring, &rest)) continue;
+    r.detections[i] = Measure(clusters_[i], ground);
+    r.detections.push_back(Measure(rest, ground));
+    clusters_.push_back(std::move(rest));
+  }
 
   // What the sensor cannot see of the bus-like clusters (visibility.h).
   // Candidates: clusters that could be a bus alone, and pieces in line with

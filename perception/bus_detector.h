@@ -47,6 +47,16 @@ struct FaceMergeOptions {
   double face_min_length_m = 4.0;   // ... for clusters at least this long, metres
   double face_min_fraction = 0.6;   // ... holding at least this fraction of the points
   double face_upper_m = 1.8;        // ... the band found among the points this high above the ground, metres (0: all points)
+  // Vehicles in a row in one cluster (family seed 17091: a car parked 0.45 m
+  // in front of a box truck; Table I's 0.5 m joins them, and together they
+  // are a bus's length): a cluster at least row_min_length_m long is split
+  // at a gap along its length of at least row_gap_m where the top measured
+  // on one side (its highest point below the top beam) is at least
+  // row_step_m below the top on the other side. A bus's side has no such
+  // gap, and one split by a shadow keeps its height on both sides.
+  double row_gap_m = 0.3;           // metres (0: off)
+  double row_step_m = 0.8;          // metres
+  double row_min_length_m = 6.0;    // metres
   std::string Validate() const;
 };
 
@@ -118,6 +128,10 @@ class BusDetector {
   // Worth analysing: bus-sized enough (a whole bus, or a piece of one face).
   bool Screened(const Detection& d, const std::vector<int>& cluster, const Points& raw) const;
   bool CouldBeBusAlone(const Detection& d) const;
+  // Vehicles in a row (FaceMergeOptions::row_gap_m): true when split, *cluster
+  // keeping one side and *rest getting the other.
+  bool SplitRow(std::vector<int>* cluster, const Detection& d, const Points& raw, const std::vector<uint16_t>& ring,
+                std::vector<int>* rest) const;
   // A side face with clutter in front of it: *cluster keeps the face only (true when trimmed).
   bool TrimToFace(std::vector<int>* cluster, const Detection& d) const;
   void Analyse(const std::vector<int>& cluster, const CropOptions& crop, Detection* d);

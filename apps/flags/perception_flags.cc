@@ -249,6 +249,13 @@ const FlagGroup<FaceMergeOptions>& FaceMergeFlags() {
           Field("merge_max_yaw_deg", "the pieces' directions differ by at most this, degrees", &F::max_yaw_deg),
           Field("merge_max_offset_m", "their near faces are at most this apart across, metres", &F::max_offset_m),
           Field("merge_max_gap_m", "the gap between them along the face is at most this, metres", &F::max_gap_m),
+          Field("row_gap_m",
+                "vehicles in a row in one cluster: split it at a gap along its length of at least this, metres "
+                "(0: off) ...",
+                &F::row_gap_m),
+          Field("row_step_m", "... where the top measured on one side is at least this below the other side's, metres",
+                &F::row_step_m),
+          Field("row_min_length_m", "... for clusters at least this long, metres", &F::row_min_length_m),
           Field("face_band_m", "a side face with clutter in front: its points within this of its band, metres (0: off)",
                 &F::face_band_m),
           Field("face_front_band_m",

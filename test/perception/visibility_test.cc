@@ -247,6 +247,41 @@ TEST(Visibility, APoleJustInFrontOfTheFaceIsTrimmedOff) {
   EXPECT_NEAR(bus->extended.center_m.y(), 4.25, 0.15);  // the bus's own centre
 }
 
+// A car parked 0.45 m in front of a box truck beside the sensor (family seed
+// 17091): Table I's 0.5 m makes one cluster of them, 12.4 m long, and its
+// side passed for a bus in every scan. Split where the car's measured top
+// (1.5 m) steps up to the truck's, they are a car and a truck. A bus whose
+// face a pole's shadow splits keeps its height on both sides: not split.
+TEST(Visibility, VehiclesInARowAreSplitAtTheStep) {
+  SyntheticStreet s;
+  s.lidar_height_m = 1.17;
+  s.Add(0.38, 4.98, 2.56, 4.36, 1.5, 0.15);   // the car
+  s.Add(5.43, 12.93, 2.29, 4.69, 3.6, 0.3);   // the truck
+  DetectorOptions off;
+  off.merge.row_gap_m = 0.0;
+  const DetectionResult joined = Detect(s, off);
+  ASSERT_EQ(joined.NumBuses(), 1) << "car and truck no longer make a false bus: the test proves nothing";
+  const DetectionResult r = Detect(s);
+  EXPECT_EQ(r.NumBuses(), 0);
+  const Detection* truck = At(r, 9.0, 2.3);
+  ASSERT_NE(truck, nullptr);
+  EXPECT_NEAR(truck->box.length_m, 7.5, 0.3);
+  const Detection* car = At(r, 2.5, 2.6);
+  ASSERT_NE(car, nullptr);
+  EXPECT_LT(car->box.length_m, 4.8);
+  // A bus behind a pole whose shadow leaves a 0.4 m gap in its face: one bus still.
+  SyntheticStreet b;
+  b.lidar_height_m = 1.17;
+  b.Add(-4.0, 8.8, 4.0, 6.5, 4.4, 0.3);   // the bus
+  b.Add(2.0, 2.25, 2.5, 2.75, 4.0);       // the pole: a 0.4 m shadow on the face
+  const DetectionResult bus = Detect(b), bus_off = Detect(b, off);
+  EXPECT_EQ(bus.NumBuses(), 1);
+  EXPECT_EQ(bus.detections.size(), bus_off.detections.size());  // no cluster split
+  FaceMergeOptions bad;
+  bad.row_step_m = -1.0;
+  EXPECT_NE(bad.Validate().find("row_step_m"), std::string::npos);
+}
+
 // A car parked 0.53 m from a tripod (family seed 12164), inside the
 // sensor's 1 m minimum range: it returns nothing, yet it hides the rear of
 // a bus 3.1 m away. Past the bus's edge on that side even the steep beams,
