@@ -71,6 +71,10 @@ def main():
     ap.add_argument("--cn0_pseudorange_m", type=float, default=None,
                     help="with --cn0_rule: a weak signal stays weak only when this many metres late against the fix "
                          "of the others (docs/perception.md step 9, the pseudorange's word)")
+    ap.add_argument("--static_fit", action="store_true",
+                    help="also fit one position over the whole log (a static receiver) to the residuals at the truth, "
+                         "a clock per epoch and system, weights 1/sigma^2: without and with one constant zenith "
+                         "delay (wet mapping 1/sin(el)); prints the ENU offset of each fit from the truth")
     a = ap.parse_args()
     sol_path = os.path.join(a.dir, a.mode + ".csv")
     sats_path = os.path.join(a.dir, a.mode + "_sats.csv")
@@ -137,6 +141,8 @@ def main():
     if a.cn0_fading:
         cn0_fading(rows)
     table("C/N0", 3, [(0, 25), (25, 30), (30, 35), (35, 40), (40, 45), (45, 99)])
+    if a.static_fit:
+        static_fit(at_fix, err)
     if a.write:
         marked = 0
         with open(a.write, "w") as f:
@@ -146,6 +152,46 @@ def main():
                     f.write(f"{week[t]},{t},{sat}\n")
                     marked += 1
         print(f"{marked} satellite-epochs beyond {a.oracle_m:g} m written to {a.write}")
+
+
+def static_fit(at_fix, err):
+    """One position for the whole log against the residuals moved to the truth,
+    a clock per epoch and system eliminated (weighted mean per group), without
+    and with a constant zenith delay: whether the troposphere's error of a
+    static log (docs/factor_graph.md, the simulated bus stop) is observable
+    from its pseudoranges alone."""
+    groups = collections.defaultdict(list)  # (tow, system) -> [(partials, residual at the truth, weight)]
+    for t, sats in at_fix.items():
+        e = err.get(f"{t:.3f}")
+        if e is None:
+            continue
+        for sat, u, res, sigma in sats:
+            if not sigma > 0:
+                continue
+            el = math.asin(max(min(u[2], 1.0), 1e-3))
+            r_truth = res - (u[0] * e[0] + u[1] * e[1] + u[2] * e[2])
+            groups[(t, sat[0])].append(([-u[0], -u[1], -u[2], 1.0 / math.sin(el)], r_truth, 1.0 / sigma ** 2))
+    for n, name in ((3, "position only"), (4, "position + zenith delay")):
+        normal = [[0.0] * n for _ in range(n)]
+        rhs = [0.0] * n
+        for g in groups.values():
+            if len(g) < 2:
+                continue
+            w_sum = sum(w for _, _, w in g)
+            mean_a = [sum(p[i] * w for p, _, w in g) / w_sum for i in range(n)]
+            mean_b = sum(b * w for _, b, w in g) / w_sum
+            for p, b, w in g:
+                d = [p[i] - mean_a[i] for i in range(n)]
+                for i in range(n):
+                    rhs[i] += w * d[i] * (b - mean_b)
+                    for j in range(n):
+                        normal[i][j] += w * d[i] * d[j]
+        x = solve(normal, rhs)
+        if x is None:
+            print(f"static fit, {name}: singular")
+            continue
+        extra = f", zenith delay {x[3]:+.3f} m" if n == 4 else ""
+        print(f"static fit, {name}: east {x[0]:+.3f} m, north {x[1]:+.3f} m, up {x[2]:+.3f} m from the truth{extra}")
 
 
 def solve(a, b):
