@@ -102,6 +102,14 @@ void BM_FullNoTopContinuation(benchmark::State& state, const BenchScan* s) {
   for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
 }
 
+// The pipeline without the split of vehicles in a row (bus_detector.h row_gap_m): its cost.
+void BM_FullNoRowSplit(benchmark::State& state, const BenchScan* s) {
+  DetectorOptions o = s->options;
+  o.merge.row_gap_m = 0.0;
+  BusDetector detector(o);
+  for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(s->points));
+}
+
 void BM_Cluster(benchmark::State& state, const BenchScan* s, ClusterMethod method) {
   BusDetector detector{s->options};
   detector.Detect(s->points);
@@ -191,6 +199,7 @@ int main(int argc, char** argv) {
     opts(benchmark::RegisterBenchmark(("full_no_possible/" + s.name).c_str(), BM_FullNoPossible, p));
     opts(benchmark::RegisterBenchmark(("full_no_blind/" + s.name).c_str(), BM_FullNoBlind, p));
     opts(benchmark::RegisterBenchmark(("full_no_top/" + s.name).c_str(), BM_FullNoTopContinuation, p));
+    opts(benchmark::RegisterBenchmark(("full_no_row/" + s.name).c_str(), BM_FullNoRowSplit, p));
     opts(benchmark::RegisterBenchmark(("full_pcl/" + s.name).c_str(), BM_Full, p, ClusterMethod::kPcl));
     opts(benchmark::RegisterBenchmark(("cluster_grid/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kGrid));
     opts(benchmark::RegisterBenchmark(("cluster_pcl/" + s.name).c_str(), BM_Cluster, p, ClusterMethod::kPcl));
@@ -220,6 +229,9 @@ int main(int argc, char** argv) {
     if (no_top > 0) std::printf("%s_full_no_top_ms: %.3f\n", s.name.c_str(), no_top);
     if (full > 0 && no_blind > 0) std::printf("%s_full_over_no_blind: %.3f\n", s.name.c_str(), full / no_blind);
     if (full > 0 && no_top > 0) std::printf("%s_full_over_no_top: %.3f\n", s.name.c_str(), full / no_top);
+    const double no_row = get("full_no_row");
+    if (no_row > 0) std::printf("%s_full_no_row_ms: %.3f\n", s.name.c_str(), no_row);
+    if (full > 0 && no_row > 0) std::printf("%s_full_over_no_row: %.3f\n", s.name.c_str(), full / no_row);
     if (full_pcl > 0) std::printf("%s_full_pcl_clustering_ms: %.3f\n", s.name.c_str(), full_pcl);
     if (cg > 0) std::printf("%s_cluster_grid_ms: %.3f\n", s.name.c_str(), cg);
     if (cp > 0) std::printf("%s_cluster_pcl_ms: %.3f\n", s.name.c_str(), cp);

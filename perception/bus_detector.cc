@@ -146,62 +146,91 @@ bool BusDetector::Screened(const Detection& d, const std::vector<int>& cluster, 
 bool BusDetector::SplitRow(std::vector<int>* cluster, const Detection& d, const Points& raw,
                            const std::vector<uint16_t>& ring, std::vector<int>* rest) const {
   const FaceMergeOptions& m = options_.merge;
-  if (m.row_gap_m <= 0.0 || d.box.length_m < m.row_min_length_m || cluster->size() < 40) return false;
+  // Only a row that a bus could be part of: at most a bus wide, two long, as high as one.
+  const BusClassOptions& o = options_.bus;
+  if (m.row_gap_m <= 0.0 || d.box.length_m < m.row_min_length_m || cluster->size() < 40 ||
+      d.box.width_m > o.max_width_m + o.size_tolerance_m || d.box.length_m > 2.0 * o.max_length_m ||
+      d.box.TopZ() - d.ground_z_m < o.min_height_m - o.size_tolerance_m) {
+    return false;
+  }
+  // Bins along the box's length: points, highest point above the ground, and
+  // whether that point is on the top beam (the object may go on above it).
+  constexpr double kBin = 0.05;
+  constexpr int kMinSide = 20;
   const Eigen::Vector2d u = d.box.LengthAxis();
-  struct P {
-    double u, z;
-    bool top_beam;  // on the highest beam: the object may go on above it
-    int index;
+  const double u0 = u.dot(d.box.center_m.head<2>()) - 0.5 * d.box.length_m;
+  const int bins = static_cast<int>(std::ceil(d.box.length_m / kBin)) + 1;
+  struct Bin {
+    int n = 0;
+    double top = -std::numeric_limits<double>::infinity();
+    bool top_beam = false;
   };
+  std::vector<Bin> bin(static_cast<size_t>(bins));
   const int top = sensor_->beams() - 1;
   const double top_rad = sensor_->highest_rad();
   const double top_gap = top > 0 ? top_rad - sensor_->beam_elevation_rad[top - 1] : 0.0;
-  std::vector<P> p;
-  p.reserve(cluster->size());
-  for (int i : *cluster) {
+  // Above halfway to the beam below the top one (z |z| against tan |tan| r^2, as Screened).
+  const double t = std::tan(top_rad - 0.5 * top_gap), t2 = t * std::abs(t);
+  const auto bin_of = [&](int i) {
     const Eigen::Vector3f& q = objects_[i];
+    return std::clamp(static_cast<int>((u.dot(Eigen::Vector2d(q.x(), q.y())) - u0) / kBin), 0, bins - 1);
+  };
+  for (int i : *cluster) {
+    Bin& b = bin[static_cast<size_t>(bin_of(i))];
+    ++b.n;
+    const double z = objects_[i].z() - d.ground_z_m;
+    if (z <= b.top) continue;
+    b.top = z;
     const int k = object_index_[i];
-    bool on_top;
     if (!ring.empty()) {
-      on_top = ring[k] >= top;
+      b.top_beam = ring[k] >= top;
     } else {
       const Eigen::Vector3f& w = raw[k];
-      on_top = std::atan2(w.z(), std::hypot(w.x(), w.y())) >= top_rad - 0.5 * top_gap;
+      b.top_beam = static_cast<double>(w.z()) * std::abs(w.z()) >= t2 * (w.x() * w.x() + w.y() * w.y());
     }
-    p.push_back(P{u.dot(Eigen::Vector2d(q.x(), q.y())), q.z() - d.ground_z_m, on_top, i});
   }
-  std::sort(p.begin(), p.end(), [](const P& a, const P& b) { return a.u < b.u; });
-  // Prefix and suffix tops (highest point, and whether it is on the top beam).
-  const size_t n = p.size();
-  std::vector<double> left(n), right(n);
-  std::vector<bool> left_cut(n), right_cut(n);
-  for (size_t k = 0; k < n; ++k) {
-    const bool higher = k == 0 || p[k].z > left[k - 1];
-    left[k] = higher ? p[k].z : left[k - 1];
-    left_cut[k] = higher ? p[k].top_beam : left_cut[k - 1];
+  // The top of each side of every bin boundary: prefix (left) and suffix (right).
+  std::vector<Bin> left(static_cast<size_t>(bins)), right(static_cast<size_t>(bins));
+  for (int k = 0; k < bins; ++k) {
+    Bin l = k > 0 ? left[k - 1] : Bin();
+    l.n += bin[k].n;
+    if (bin[k].n > 0 && bin[k].top > l.top) l.top = bin[k].top, l.top_beam = bin[k].top_beam;
+    left[k] = l;
   }
-  for (size_t k = n; k-- > 0;) {
-    const bool higher = k == n - 1 || p[k].z > right[k + 1];
-    right[k] = higher ? p[k].z : right[k + 1];
-    right_cut[k] = higher ? p[k].top_beam : right_cut[k + 1];
+  for (int k = bins - 1; k >= 0; --k) {
+    Bin r = k + 1 < bins ? right[k + 1] : Bin();
+    r.n += bin[k].n;
+    if (bin[k].n > 0 && bin[k].top > r.top) r.top = bin[k].top, r.top_beam = bin[k].top_beam;
+    right[k] = r;
   }
-  constexpr size_t kMinSide = 20;
-  size_t best = 0;
+  // Gaps: runs of empty bins spanning at least row_gap_m between points (one bin of slack).
+  const int min_empty = std::max(1, static_cast<int>(std::floor(m.row_gap_m / kBin)) - 1);
+  int best = -1;
   double best_step = 0.0;
-  for (size_t k = kMinSide; k + kMinSide <= n; ++k) {
-    if (p[k].u - p[k - 1].u < m.row_gap_m) continue;
-    // The lower side's top must be measured (not on the top beam).
-    const double l = left[k - 1], r = right[k];
-    const double step = l < r ? (left_cut[k - 1] ? 0.0 : r - l) : (right_cut[k] ? 0.0 : l - r);
-    if (step >= m.row_step_m && step > best_step) {
-      best_step = step;
-      best = k;
+  for (int k = 1; k < bins;) {
+    if (bin[k].n > 0 || bin[k - 1].n == 0) {
+      ++k;
+      continue;
     }
+    int e = k;
+    while (e < bins && bin[e].n == 0) ++e;
+    if (e < bins && e - k >= min_empty && left[k - 1].n >= kMinSide && right[e].n >= kMinSide) {
+      // The lower side's top must be measured (not on the top beam).
+      const Bin& l = left[k - 1];
+      const Bin& r = right[e];
+      const double step = l.top < r.top ? (l.top_beam ? 0.0 : r.top - l.top) : (r.top_beam ? 0.0 : l.top - r.top);
+      if (step >= m.row_step_m && step > best_step) {
+        best_step = step;
+        best = k;
+      }
+    }
+    k = e;
   }
-  if (best == 0) return false;
-  cluster->clear();
+  if (best < 0) return false;
+  std::vector<int> all;
+  all.swap(*cluster);
   rest->clear();
-  for (size_t k = 0; k < n; ++k) (k < best ? cluster : rest)->push_back(p[k].index);
+  for (int i : all) (bin_of(i) < best ? cluster : rest)->push_back(i);
   return true;
 }
 

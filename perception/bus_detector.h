@@ -49,7 +49,9 @@ struct FaceMergeOptions {
   double face_upper_m = 1.8;        // ... the band found among the points this high above the ground, metres (0: all points)
   // Vehicles in a row in one cluster (family seed 17091: a car parked 0.45 m
   // in front of a box truck; Table I's 0.5 m joins them, and together they
-  // are a bus's length): a cluster at least row_min_length_m long is split
+  // are a bus's length): a cluster at least row_min_length_m long (at most
+  // twice a bus's max_length_m, a bus's max_width_m wide, reaching a bus's
+  // min_height_m) is split
   // at a gap along its length of at least row_gap_m where the top measured
   // on one side (its highest point below the top beam) is at least
   // row_step_m below the top on the other side. A bus's side has no such
