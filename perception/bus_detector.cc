@@ -94,6 +94,12 @@ BusDetector::BusDetector(const DetectorOptions& options)
       crop_(options.crop),
       image_(*sensor_, options.visibility.column_deg) {
   if (!crop_.blind_radius_m) crop_.blind_radius_m = static_cast<float>(sensor_->blind_radius_m);
+  // On the top beam: above halfway between the two highest beams (OnTopBeam).
+  const int n = sensor_->beams();
+  const double e = n > 1 ? 0.5 * (sensor_->beam_elevation_rad[n - 1] + sensor_->beam_elevation_rad[n - 2])
+                         : sensor_->highest_rad();
+  const double t = std::tan(e);
+  top_beam_t2_ = t * std::abs(t);
 }
 
 DetectionResult BusDetector::Detect(const Points& scan) { return Detect(scan, scan, {}); }
@@ -130,17 +136,15 @@ bool BusDetector::Screened(const Detection& d, const std::vector<int>& cluster, 
   const double top = d.box.TopZ() - d.ground_z_m, bottom = d.box.BottomZ() - d.ground_z_m;
   if (top > o.max_height_m + tol || bottom > options_.visibility.max_hidden_bottom_m) return false;
   if (top >= o.min_height_m - tol) return true;
-  // Too low to be a bus unless the top beam cuts it: any return above
-  // halfway between the two highest beams.
-  const int n = sensor_->beams();
-  const double e = n > 1 ? 0.5 * (sensor_->beam_elevation_rad[n - 1] + sensor_->beam_elevation_rad[n - 2])
-                         : sensor_->highest_rad();
-  const double t = std::tan(e), t2 = t * std::abs(t);
+  // Too low to be a bus unless the top beam cuts it: any return on the top beam.
   for (int i : cluster) {
-    const Eigen::Vector3f& p = raw[object_index_[i]];
-    if (static_cast<double>(p.z()) * std::abs(p.z()) >= t2 * (p.x() * p.x() + p.y() * p.y())) return true;
+    if (OnTopBeam(raw[object_index_[i]])) return true;
   }
   return false;
+}
+
+bool BusDetector::OnTopBeam(const Eigen::Vector3f& p) const {
+  return static_cast<double>(p.z()) * std::abs(p.z()) >= top_beam_t2_ * (p.x() * p.x() + p.y() * p.y());
 }
 
 bool BusDetector::SplitRow(std::vector<int>* cluster, const Detection& d, const Points& raw,
@@ -167,10 +171,6 @@ bool BusDetector::SplitRow(std::vector<int>* cluster, const Detection& d, const 
   };
   std::vector<Bin> bin(static_cast<size_t>(bins));
   const int top = sensor_->beams() - 1;
-  const double top_rad = sensor_->highest_rad();
-  const double top_gap = top > 0 ? top_rad - sensor_->beam_elevation_rad[top - 1] : 0.0;
-  // Above halfway to the beam below the top one (z |z| against tan |tan| r^2, as Screened).
-  const double t = std::tan(top_rad - 0.5 * top_gap), t2 = t * std::abs(t);
   const auto bin_of = [&](int i) {
     const Eigen::Vector3f& q = objects_[i];
     return std::clamp(static_cast<int>((u.dot(Eigen::Vector2d(q.x(), q.y())) - u0) / kBin), 0, bins - 1);
@@ -182,12 +182,7 @@ bool BusDetector::SplitRow(std::vector<int>* cluster, const Detection& d, const 
     if (z <= b.top) continue;
     b.top = z;
     const int k = object_index_[i];
-    if (!ring.empty()) {
-      b.top_beam = ring[k] >= top;
-    } else {
-      const Eigen::Vector3f& w = raw[k];
-      b.top_beam = static_cast<double>(w.z()) * std::abs(w.z()) >= t2 * (w.x() * w.x() + w.y() * w.y());
-    }
+    b.top_beam = ring.empty() ? OnTopBeam(raw[k]) : ring[k] >= top;
   }
   // The top of each side of every bin boundary: prefix (left) and suffix (right).
   std::vector<Bin> left(static_cast<size_t>(bins)), right(static_cast<size_t>(bins));

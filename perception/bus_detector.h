@@ -130,6 +130,10 @@ class BusDetector {
   // Worth analysing: bus-sized enough (a whole bus, or a piece of one face).
   bool Screened(const Detection& d, const std::vector<int>& cluster, const Points& raw) const;
   bool CouldBeBusAlone(const Detection& d) const;
+  // A return (raw, sensor at the origin) on the highest beam, from its
+  // elevation: z |z| >= tan(e) |tan(e)| r^2 (no atan per point), e halfway
+  // between the two highest beams.
+  bool OnTopBeam(const Eigen::Vector3f& p) const;
   // Vehicles in a row (FaceMergeOptions::row_gap_m): true when split, *cluster
   // keeping one side and *rest getting the other.
   bool SplitRow(std::vector<int>* cluster, const Detection& d, const Points& raw, const std::vector<uint16_t>& ring,
@@ -146,6 +150,7 @@ class BusDetector {
   DetectorOptions options_;
   const SensorModel* sensor_;
   CropOptions crop_;  // options_.crop with the blind radius resolved
+  double top_beam_t2_ = 0.0;  // tan(e) |tan(e)| of OnTopBeam
   Points cropped_, voxels_, objects_;
   std::vector<int> cropped_index_, voxel_index_, object_index_;  // into the input scan
   Clusters clusters_;

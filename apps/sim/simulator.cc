@@ -211,14 +211,6 @@ struct ObjectTruth {
 // The vehicles' velocity: their motion over this step after the index time.
 constexpr double kVelocityStep_s = 0.01;
 
-// "%.2f", or "" for NaN.
-std::string OptionalMetres(double v) {
-  if (std::isnan(v)) return "";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.2f", v);
-  return buf;
-}
-
 // Horizontal angle at p between the directions to a and b, radians.
 double AngleBetween(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   const Eigen::Vector2d u = a - p, v = b - p;
@@ -231,30 +223,38 @@ std::vector<ObjectTruth> VehiclesInScan(const Scene& scene, const RigState& rig,
   const double lidar_yaw = std::atan2(rig.R_enu_lidar(1, 0), rig.R_enu_lidar(0, 0));
   // Each vehicle's points in ENU, from the rig's pose at the point's own time
   // (the columns share a time: one pose per column).
+  // Per vehicle id (as LidarReturns::vehicle_points): its box now, its
+  // velocity, and the extent of its points.
   const std::vector<VehicleState> now = scene.Vehicles(t_s);
   const std::vector<VehicleState> soon = scene.Vehicles(t_s + kVelocityStep_s);
   struct Extent {
+    const Box* box = nullptr;
+    Eigen::Vector2d vel = Eigen::Vector2d::Zero();
     double a_lo = std::numeric_limits<double>::infinity(), a_hi = -a_lo, top = -a_lo;
   };
-  std::map<int, Extent> extent;
-  std::map<int, size_t> index;
-  for (size_t k = 0; k < now.size(); ++k) index[now[k].box.id] = k;
+  std::vector<Extent> extent(returns.vehicle_points.size());
+  for (size_t k = 0; k < now.size() && k < soon.size(); ++k) {
+    const Box& b = now[k].box;
+    if (b.id < 0 || static_cast<size_t>(b.id) >= extent.size()) continue;
+    extent[b.id].box = &b;
+    extent[b.id].vel = (soon[k].box.center_en - b.center_en) / kVelocityStep_s;
+  }
   RigState at = rig;
   float at_time = std::numeric_limits<float>::quiet_NaN();
   for (size_t i = 0; i < returns.id.size(); ++i) {
-    if (!IsVehicle(returns.kind[i])) continue;
-    const auto it = index.find(returns.id[i]);
-    if (it == index.end() || it->second >= soon.size()) continue;
+    if (!IsVehicle(returns.kind[i]) || returns.id[i] < 0 || static_cast<size_t>(returns.id[i]) >= extent.size()) {
+      continue;
+    }
+    Extent& e = extent[returns.id[i]];
+    if (e.box == nullptr) continue;
     if (!(returns.time_s[i] == at_time)) {
       at_time = returns.time_s[i];
       at = scene.Rig(t_s + at_time);
     }
-    const Box& b = now[it->second].box;
-    const Eigen::Vector2d vel = (soon[it->second].box.center_en - b.center_en) / kVelocityStep_s;
+    const Box& b = *e.box;
     const Eigen::Vector3d p = at.lidar_enu_m + at.R_enu_lidar * (returns.dir_lidar[i].cast<double>() * returns.range_m[i]);
-    const Eigen::Vector2d q = p.head<2>() - vel * at_time - b.center_en;
+    const Eigen::Vector2d q = p.head<2>() - e.vel * at_time - b.center_en;
     const double a = std::cos(b.yaw_rad) * q.x() + std::sin(b.yaw_rad) * q.y();
-    Extent& e = extent[b.id];
     e.a_lo = std::min(e.a_lo, a);
     e.a_hi = std::max(e.a_hi, a);
     e.top = std::max(e.top, p.z());
@@ -291,9 +291,9 @@ std::vector<ObjectTruth> VehiclesInScan(const Scene& scene, const RigState& rig,
                               : 0.0;
       t.end_on = end > side;
     }
-    if (const auto e = extent.find(b.id); e != extent.end()) {
-      t.visible_length_m = e->second.a_hi - e->second.a_lo;
-      t.visible_top_m = e->second.top;
+    if (b.id >= 0 && static_cast<size_t>(b.id) < extent.size() && extent[b.id].a_hi >= extent[b.id].a_lo) {
+      t.visible_length_m = extent[b.id].a_hi - extent[b.id].a_lo;
+      t.visible_top_m = extent[b.id].top;
     }
     out.push_back(t);
   }
@@ -309,6 +309,9 @@ std::string Fmt(const char* format, ...) {
   va_end(args);
   return buffer;
 }
+
+// "%.2f", or "" for NaN.
+std::string OptionalMetres(double v) { return std::isnan(v) ? std::string() : Fmt("%.2f", v); }
 
 }  // namespace
 
