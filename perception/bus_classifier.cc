@@ -64,6 +64,11 @@ SeenSize SizeFromView(const OrientedBox& b, double ground_z_m, const ClusterView
 
 BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, const ClusterView& view,
                         const BusClassOptions& o, double band_u_m, double band_v_m) {
+  return ClassifyBus(b, points, ground_z_m, view, o, [&] { return std::make_pair(band_u_m, band_v_m); });
+}
+
+BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, const ClusterView& view,
+                        const BusClassOptions& o, const std::function<std::pair<double, double>()>& band_of) {
   BusDecision d;
   if (points < o.min_points) {
     d.why_not = "points " + std::to_string(points) + " < " + std::to_string(o.min_points);
@@ -109,6 +114,7 @@ BusDecision ClassifyBus(const OrientedBox& b, int points, double ground_z_m, con
   if (tall) {
     const double face = b.width_m >= o.tall_min_width_m ? b.width_m : b.length_m;  // across the view
     const bool single_face = b.width_m < o.tall_min_width_m;
+    const auto [band_u_m, band_v_m] = band_of();
     const double band = single_face ? band_u_m : band_v_m;
     // Its edges: the box's ends for a single face, its width's far edge for an L-shape.
     const bool edge_cut = single_face ? view.CutEnds() > 0 : (view.width != Cut::kNone && view.width != Cut::kUnseen);

@@ -41,8 +41,10 @@
 // (both ends cut) is not taken for a bus.
 #pragma once
 
+#include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "perception/oriented_box.h"
 #include "perception/visibility.h"
@@ -108,6 +110,11 @@ struct BusDecision {
 // its points 0.3-1.5 m above the ground (negative: none).
 BusDecision ClassifyBus(const OrientedBox& box, int points, double ground_z_m, const ClusterView& view,
                         const BusClassOptions& options, double band_u_m, double band_v_m);
+// The same, with the band measured only when a rule asks for it (the end-on
+// rule of a tall face; most clusters are decided before): band() returns
+// {band_u_m, band_v_m}.
+BusDecision ClassifyBus(const OrientedBox& box, int points, double ground_z_m, const ClusterView& view,
+                        const BusClassOptions& options, const std::function<std::pair<double, double>()>& band);
 
 // Shorthand for a cluster of which nothing is cut (every extent measured).
 std::string WhyNotBus(const OrientedBox& box, int points, double ground_z_m, const BusClassOptions& options,

@@ -290,21 +290,24 @@ void BusDetector::Analyse(const std::vector<int>& cluster, const CropOptions& cr
 }
 
 void BusDetector::Classify(Detection* d, const std::vector<int>& cluster) const {
-  // Extent along the box's two axes of its points 0.3-1.5 m above the ground (end-on rule).
-  const Eigen::Vector2d u = d->box.LengthAxis(), v = d->box.WidthAxis();
-  double ulo = 1e9, uhi = -1e9, vlo = 1e9, vhi = -1e9;
-  for (const int i : cluster) {
-    const Eigen::Vector3f& p = objects_[i];
-    const double h = p.z() - d->ground_z_m;
-    if (h < 0.3 || h > 1.5) continue;
-    const Eigen::Vector2d q(p.x(), p.y());
-    ulo = std::min(ulo, u.dot(q));
-    uhi = std::max(uhi, u.dot(q));
-    vlo = std::min(vlo, v.dot(q));
-    vhi = std::max(vhi, v.dot(q));
-  }
-  const double band_u = uhi >= ulo ? uhi - ulo : -1.0, band_v = vhi >= vlo ? vhi - vlo : -1.0;
-  const BusDecision decision = ClassifyBus(d->box, d->points, d->ground_z_m, d->view, options_.bus, band_u, band_v);  // eq. (2)-(3)
+  // Extent along the box's two axes of its points 0.3-1.5 m above the ground
+  // (the end-on rule; measured only when that rule is reached).
+  const auto band = [&] {
+    const Eigen::Vector2d u = d->box.LengthAxis(), v = d->box.WidthAxis();
+    double ulo = 1e9, uhi = -1e9, vlo = 1e9, vhi = -1e9;
+    for (const int i : cluster) {
+      const Eigen::Vector3f& p = objects_[i];
+      const double h = p.z() - d->ground_z_m;
+      if (h < 0.3 || h > 1.5) continue;
+      const Eigen::Vector2d q(p.x(), p.y());
+      ulo = std::min(ulo, u.dot(q));
+      uhi = std::max(uhi, u.dot(q));
+      vlo = std::min(vlo, v.dot(q));
+      vhi = std::max(vhi, v.dot(q));
+    }
+    return std::make_pair(uhi >= ulo ? uhi - ulo : -1.0, vhi >= vlo ? vhi - vlo : -1.0);
+  };
+  const BusDecision decision = ClassifyBus(d->box, d->points, d->ground_z_m, d->view, options_.bus, band);  // eq. (2)-(3)
   d->bus = decision.bus();
   d->possible = decision.possible;
   d->evidence = decision.evidence;

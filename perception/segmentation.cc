@@ -54,25 +54,29 @@ std::string GroundOptions::Validate() const {
   return "";
 }
 
-bool InEgoCrop(const Eigen::Vector3f& p, const CropOptions& o) {
-  if (o.blind_radius_m && p.squaredNorm() < *o.blind_radius_m * *o.blind_radius_m) return true;
-  return o.ego_box && o.ego_box->Contains(p);
-}
-
 void Crop(const Points& in, const CropOptions& o, Points* out, std::vector<int>* index) {
   out->resize(in.size());
   if (index != nullptr) index->resize(in.size());
+  // The options in locals: the stores below (floats) could alias them, and
+  // the compiler would reload each one on every point.
   const float r2 = o.max_range_m * o.max_range_m;
   const float blind2 = o.blind_radius_m ? *o.blind_radius_m * *o.blind_radius_m : -1.0f;
+  const float min_z = o.min_z_m, max_z = o.max_z_m;
+  const bool has_box = o.ego_box.has_value();
+  const AxisBox box = has_box ? *o.ego_box : AxisBox();
+  const size_t count = in.size();
+  const Eigen::Vector3f* src = in.data();
+  Eigen::Vector3f* dst = out->data();
+  int* kept = index != nullptr ? index->data() : nullptr;
   size_t n = 0;
-  for (size_t i = 0; i < in.size(); ++i) {
-    const Eigen::Vector3f& p = in[i];
-    if (p.z() < o.min_z_m || p.z() > o.max_z_m) continue;
+  for (size_t i = 0; i < count; ++i) {
+    const Eigen::Vector3f& p = src[i];
+    if (p.z() < min_z || p.z() > max_z) continue;
     if (p.x() * p.x() + p.y() * p.y() > r2) continue;
     if (p.squaredNorm() < blind2) continue;
-    if (o.ego_box && o.ego_box->Contains(p)) continue;
-    if (index != nullptr) (*index)[n] = static_cast<int>(i);
-    (*out)[n++] = p;
+    if (has_box && box.Contains(p)) continue;
+    if (kept != nullptr) kept[n] = static_cast<int>(i);
+    dst[n++] = p;
   }
   out->resize(n);
   if (index != nullptr) index->resize(n);
@@ -156,34 +160,47 @@ GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m
   constexpr float kNone = std::numeric_limits<float>::infinity();
   std::vector<float>& lowest = g.lowest_m;
   lowest.assign(n_cells, kNone);
-  std::vector<int> cell_of(in.size(), -1);
+  thread_local std::vector<int> cell_of_scratch;  // kept between calls (no page faults on every scan)
+  std::vector<int>& cell_of = cell_of_scratch;
+  cell_of.assign(in.size(), -1);
   const float inv_cell = 1.0f / o.cell_m;
+  const float floor_z = g.z0_m - o.floor_m;
   for (size_t i = 0; i < in.size(); ++i) {
     const Eigen::Vector3f& p = in[i];
     const int cx = FastFloor((p.x() + range_m) * inv_cell), cy = FastFloor((p.y() + range_m) * inv_cell);
     if (cx < 0 || cy < 0 || cx >= g.cells || cy >= g.cells) continue;
     const int c = cy * g.cells + cx;
     cell_of[i] = c;
-    if (p.z() >= lowest[c]) continue;
-    if (p.z() < g.z0_m - o.floor_m && p.z() < g.z0_m - o.floor_m - o.slope * std::sqrt(p.x() * p.x() + p.y() * p.y())) {
-      continue;  // below-ground noise
-    }
-    lowest[c] = p.z();
+    // Below-ground noise is rare, so this branch is predictable; the
+    // minimum itself is not a branch (whether a point lowers its cell is as
+    // good as random, and a mispredicted branch per point costs more than
+    // the comparison).
+    if (p.z() < floor_z && p.z() < floor_z - o.slope * std::sqrt(p.x() * p.x() + p.y() * p.y())) continue;
+    lowest[c] = std::min(lowest[c], p.z());
   }
   // Local ground: lowest of the 3x3 neighbourhood, capped by the slope bound.
+  // The minimum is separable: along x into a row buffer, then along y.
   g.local_ground_m.assign(n_cells, g.z0_m);
+  thread_local std::vector<float> along_x_scratch;
+  std::vector<float>& along_x = along_x_scratch;
+  along_x.resize(n_cells);
+  const int cells = g.cells;
+  for (int cy = 0; cy < cells; ++cy) {
+    const float* row = lowest.data() + static_cast<size_t>(cy) * cells;
+    float* out = along_x.data() + static_cast<size_t>(cy) * cells;
+    for (int cx = 0; cx < cells; ++cx) {
+      float m = row[cx];
+      if (cx > 0) m = std::min(m, row[cx - 1]);
+      if (cx + 1 < cells) m = std::min(m, row[cx + 1]);
+      out[cx] = m;
+    }
+  }
   for (int cy = 0; cy < g.cells; ++cy) {
     for (int cx = 0; cx < g.cells; ++cx) {
-      float m = kNone;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = cy + dy;
-        if (y < 0 || y >= g.cells) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = cx + dx;
-          if (x < 0 || x >= g.cells) continue;
-          m = std::min(m, lowest[static_cast<size_t>(y) * g.cells + x]);
-        }
-      }
+      const size_t c = static_cast<size_t>(cy) * cells + cx;
+      float m = along_x[c];
+      if (cy > 0) m = std::min(m, along_x[c - cells]);
+      if (cy + 1 < cells) m = std::min(m, along_x[c + cells]);
       const float px = (cx + 0.5f) * o.cell_m - range_m, py = (cy + 0.5f) * o.cell_m - range_m;
       const float cap = g.z0_m + o.rise_m + o.slope * std::sqrt(px * px + py * py);
       g.local_ground_m[static_cast<size_t>(cy) * g.cells + cx] = m == kNone ? g.z0_m : std::min(m, cap);

@@ -74,7 +74,10 @@ struct GroundOptions {
 void Crop(const Points& in, const CropOptions& options, Points* out, std::vector<int>* index = nullptr);
 // True when p is removed by the blind radius or the ego box (the sensor's
 // own surroundings, as opposed to range and height).
-bool InEgoCrop(const Eigen::Vector3f& p, const CropOptions& options);
+inline bool InEgoCrop(const Eigen::Vector3f& p, const CropOptions& options) {
+  if (options.blind_radius_m && p.squaredNorm() < *options.blind_radius_m * *options.blind_radius_m) return true;
+  return options.ego_box && options.ego_box->Contains(p);
+}
 
 // Voxel-grid down-sampling: one point (the centroid) per occupied voxel of
 // edge voxel_m, as pcl::VoxelGrid. Output order: by voxel. index

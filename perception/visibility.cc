@@ -13,6 +13,12 @@ constexpr double kDeg = kPi / 180.0;
 constexpr float kTanLimit = 2.0f;  // the beam table covers elevations up to atan(2) = 63 deg either way
 
 inline float HorizontalRange(const Eigen::Vector3f& p) { return std::sqrt(p.x() * p.x() + p.y() * p.y()); }
+// Bin of tan(elevation) = z / r (r: horizontal range) in the beam table.
+inline size_t TanBin(float z, float r, float tan_scale) {
+  const float t = r > 1e-6f ? z / r : (z > 0 ? kTanLimit : -kTanLimit);
+  const float b = (std::min(std::max(t, -kTanLimit), kTanLimit) + kTanLimit) * tan_scale;
+  return static_cast<size_t>(b + 0.5f);
+}
 
 // Does the ray from the sensor in direction d pass through the vehicle's
 // own footprint before the range r (so that nothing beyond it can be seen)?
@@ -146,10 +152,8 @@ RangeImage::RangeImage(const SensorModel& model, double column_deg) : model_(&mo
     const double az = q * 0.5 * kPi + std::atan2(f, 1.0 - f);
     column_of_angle_[b] = static_cast<int16_t>(std::min(columns_ - 1, static_cast<int>(az / column_rad_)));
   }
-  cell_.assign(static_cast<size_t>(columns_) * rows_, -1);
-  cell_range_.assign(cell_.size(), std::numeric_limits<float>::infinity());
-  ground_far_.assign(cell_.size(), -1);
-  ground_near_.assign(cell_.size(), -1);
+  object_.assign(static_cast<size_t>(columns_) * rows_, ObjectCell());
+  ground_.assign(object_.size(), GroundCell());
 }
 
 Eigen::Vector3d RangeImage::CellDirection(int column, int row) const {
@@ -160,15 +164,20 @@ Eigen::Vector3d RangeImage::CellDirection(int column, int row) const {
 void RangeImage::Build(SensorScan* scan_ptr, const std::vector<float>& range_limit_m) {
   SensorScan& scan = *scan_ptr;
   scan_ = scan_ptr;
-  // Only the wanted columns are cleared (and ever read).
+  // Only the wanted columns are cleared (and ever read). Per column, the
+  // squared limits (an unwanted column takes nothing: a limit of 0 for the
+  // objects, as a range of 0 compares, and below any range for the ground).
   float max_limit = 0.0f;
+  limit2_.resize(static_cast<size_t>(columns_));
+  ground_limit2_.resize(static_cast<size_t>(columns_));
   for (int c = 0; c < columns_; ++c) {
-    if (range_limit_m[c] <= 0.0f) continue;
-    max_limit = std::max(max_limit, range_limit_m[c]);
-    std::fill_n(cell_.begin() + static_cast<long>(Index(c, 0)), rows_, -1);
-    std::fill_n(cell_range_.begin() + static_cast<long>(Index(c, 0)), rows_, std::numeric_limits<float>::infinity());
-    std::fill_n(ground_far_.begin() + static_cast<long>(Index(c, 0)), rows_, -1);
-    std::fill_n(ground_near_.begin() + static_cast<long>(Index(c, 0)), rows_, -1);
+    const float l = range_limit_m[c];
+    limit2_[c] = l * l;
+    ground_limit2_[c] = l > 0.0f ? (l + kGroundReach_m) * (l + kGroundReach_m) : -1.0f;
+    if (l <= 0.0f) continue;
+    max_limit = std::max(max_limit, l);
+    std::fill_n(object_.begin() + static_cast<long>(Index(c, 0)), rows_, ObjectCell());
+    std::fill_n(ground_.begin() + static_cast<long>(Index(c, 0)), rows_, GroundCell());
   }
   // Returns farther than this from the sensor cannot be in the blind radius or the ego box.
   float ego_reach2 = 0.0f;
@@ -179,50 +188,79 @@ void RangeImage::Build(SensorScan* scan_ptr, const std::vector<float>& range_lim
       ego_reach2 = std::max(ego_reach2, far.squaredNorm());
     }
   }
-  // Ground returns matter farther out: the road seen under a vehicle lies behind its face.
-  constexpr float kGroundReach_m = 5.0f;
   const float max_limit2 = (max_limit + kGroundReach_m) * (max_limit + kGroundReach_m);
-  const Points& raw = *scan.raw;
-  point_cell_.assign(raw.size(), -1);
-  for (size_t i = 0; i < raw.size(); ++i) {
+  // Everything the loop reads is held in locals: the stores through kind
+  // (bytes, which may alias anything) would otherwise make the compiler
+  // reload every member and vector bound on each point.
+  const size_t n = scan.raw->size();
+  const Eigen::Vector3f* raw = scan.raw->data();
+  const Eigen::Vector3f* frame = scan.cropped_frame->data();
+  const CropOptions& crop = *scan.crop;
+  uint8_t* kind = scan.kind.data();
+  const uint16_t* ring = scan.ring != nullptr && !scan.ring->empty() ? scan.ring->data() : nullptr;
+  const int rows = rows_;
+  const float* limit2 = limit2_.data();
+  const float* ground_limit2 = ground_limit2_.data();
+  ObjectCell* object = object_.data();
+  point_cell_.resize(n);
+  PointCell* point_cell = point_cell_.data();
+  GroundCell* ground = ground_.data();
+  const int16_t* column_of_angle = column_of_angle_.data();
+  const size_t angle_bins = column_of_angle_.size();
+  const uint8_t* row_of_tan = row_of_tan_.data();
+  const float tan_scale = tan_scale_;
+  // Row(p, i), with the horizontal range at hand.
+  const auto row = [&](size_t i, float r2) {
+    if (ring != nullptr && ring[i] < rows) return static_cast<int>(ring[i]);
+    return static_cast<int>(row_of_tan[TanBin(raw[i].z(), std::sqrt(r2), tan_scale)]);
+  };
+  for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3f& p = raw[i];
+    if (kind[i] == SensorScan::kOther) {
+      // Not an object: an occluder only when it is the vehicle's own return.
+      if (p.squaredNorm() > ego_reach2 + 1.0f) continue;
+      if (p.x() * p.x() + p.y() * p.y() > max_limit2 || !InEgoCrop(frame[i], crop)) continue;
+      kind[i] = SensorScan::kEgo;
+    }
     const float r2 = p.x() * p.x() + p.y() * p.y();
-    if (r2 > max_limit2) continue;
-    if (scan.kind[i] == SensorScan::kGround) {
-      const int c = Column(p);
-      const float limit = range_limit_m[c] + kGroundReach_m;
-      if (range_limit_m[c] <= 0.0f || r2 > limit * limit) continue;
-      const size_t k = Index(c, Row(p, static_cast<int>(i)));
-      const auto r2_of = [&](int j) { return raw[j].x() * raw[j].x() + raw[j].y() * raw[j].y(); };
-      if (ground_far_[k] < 0 || r2 > r2_of(ground_far_[k])) ground_far_[k] = static_cast<int>(i);
-      if (ground_near_[k] < 0 || r2 < r2_of(ground_near_[k])) ground_near_[k] = static_cast<int>(i);
+    if (kind[i] == SensorScan::kGround) {
+      if (r2 > max_limit2) continue;
+      const int c = column_of_angle[AngleBin(p.x(), p.y(), angle_bins)];
+      if (r2 > ground_limit2[c]) continue;
+      const size_t k = static_cast<size_t>(c) * rows + row(i, r2);
+      // Selections, not branches: whether a return is the cell's farthest
+      // or nearest so far is as good as random, and a mispredicted branch
+      // per return costs more than the stores.
+      GroundCell& g = ground[k];
+      const bool farther = g.far < 0 || r2 > g.far_r2, nearer = g.near < 0 || r2 < g.near_r2;
+      g.far = farther ? static_cast<int>(i) : g.far;
+      g.far_r2 = farther ? r2 : g.far_r2;
+      g.near = nearer ? static_cast<int>(i) : g.near;
+      g.near_r2 = nearer ? r2 : g.near_r2;
       continue;
     }
-    if (scan.kind[i] == SensorScan::kOther) {
-      // Not an object: an occluder only when it is the vehicle's own return.
-      if (p.squaredNorm() > ego_reach2 + 1.0f || !InEgoCrop((*scan.cropped_frame)[i], *scan.crop)) continue;
-      scan.kind[i] = SensorScan::kEgo;
-    }
-    const int c = Column(p);
-    const float limit = range_limit_m[c];
-    if (r2 > limit * limit) continue;
-    const size_t k = Index(c, Row(p, static_cast<int>(i)));
-    point_cell_[i] = static_cast<int>(k);
-    if (r2 < cell_range_[k]) {
-      cell_range_[k] = r2;
-      cell_[k] = static_cast<int>(i);
-    }
+    // An object (or the vehicle's own return): its cell is kept for
+    // CellOf, written for every one (no clearing of the whole array).
+    point_cell[i] = PointCell();
+    if (r2 > max_limit2) continue;
+    const int c = column_of_angle[AngleBin(p.x(), p.y(), angle_bins)];
+    if (r2 > limit2[c]) continue;
+    const int r = row(i, r2);
+    ObjectCell& o = object[static_cast<size_t>(c) * rows + r];
+    const bool nearer = r2 < o.r2;
+    o.r2 = nearer ? r2 : o.r2;
+    o.nearest = nearer ? static_cast<int>(i) : o.nearest;
+    point_cell[i] = PointCell{static_cast<int16_t>(c), static_cast<int16_t>(r)};
   }
 }
 
 int RangeImage::Row(const Eigen::Vector3f& p, int raw_index) const {
   const std::vector<uint16_t>* ring = scan_->ring;
   if (ring != nullptr && !ring->empty() && (*ring)[raw_index] < rows_) return (*ring)[raw_index];
-  const float r = HorizontalRange(p);
-  const float t = r > 1e-6f ? p.z() / r : (p.z() > 0 ? kTanLimit : -kTanLimit);
-  const float b = (std::min(std::max(t, -kTanLimit), kTanLimit) + kTanLimit) * tan_scale_;
-  return row_of_tan_[static_cast<size_t>(b + 0.5f)];
+  return RowOfElevation(p.z(), HorizontalRange(p));
 }
+
+int RangeImage::RowOfElevation(float z, float r) const { return row_of_tan_[TanBin(z, r, tan_scale_)]; }
 
 void RangeImage::Want(const OrientedBox& box, int extra, float margin_m, std::vector<float>* range_limit_m) const {
   const std::vector<Eigen::Vector3d> corners = box.Corners();
@@ -276,9 +314,9 @@ ClusterView AnalyseCluster(const SensorScan& scan, const RangeImage& image, cons
   float range_min = std::numeric_limits<float>::infinity();
   for (size_t k = 0; k < idx.size(); ++k) {
     const Eigen::Vector3f& p = raw[idx[k]];
-    const int cell = image.CellOf(idx[k]);
-    const int d = rel(cell >= 0 ? image.ColumnOfCell(cell) : image.Column(p));
-    const int r = cell >= 0 ? image.RowOfCell(cell) : image.Row(p, idx[k]);
+    const RangeImage::PointCell cell = image.CellOf(idx[k]);
+    const int d = rel(cell.column >= 0 ? cell.column : image.Column(p));
+    const int r = cell.column >= 0 ? cell.row : image.Row(p, idx[k]);
     point_rel[k] = d;
     point_row[k] = r;
     BeamExtent& b = beam[r];

@@ -124,40 +124,53 @@ class RangeImage {
   // Fills the cells of the wanted columns (column_deg bins of atan2(y, x)
   // from 0) with the nearest object or ego return of scan whose horizontal
   // range is at most the column's limit (farther returns can neither hide
-  // nor continue what is asked about; a limit of 0: the column is not wanted).
+  // nor continue what is asked about; a limit of 0: the column is not wanted),
+  // and with the farthest and nearest ground returns up to kGroundReach_m
+  // beyond it (the road seen under a vehicle lies behind its face). Ties go
+  // to the lowest index.
   RangeImage(const SensorModel& model, double column_deg);
+  static constexpr float kGroundReach_m = 5.0f;
   // Marks the vehicle's own returns it meets in scan->kind (kEgo).
   void Build(SensorScan* scan, const std::vector<float>& range_limit_m);
   int columns() const { return columns_; }
   int rows() const { return rows_; }
   // Azimuth column of a point: its pseudo-angle (one division, monotonic in
   // the azimuth) through a table of 4096 bins per quadrant (0.02 deg).
-  int Column(const Eigen::Vector3f& p) const {
-    const float x = p.x(), y = p.y(), ax = std::abs(x), ay = std::abs(y);
+  int Column(const Eigen::Vector3f& p) const { return column_of_angle_[AngleBin(p.x(), p.y(), column_of_angle_.size())]; }
+  // The pseudo-angle bin of (x, y) in a table of `bins` bins (0 at the origin).
+  static size_t AngleBin(float x, float y, size_t bins) {
+    const float ax = std::abs(x), ay = std::abs(y);
     if (ax + ay == 0.0f) return 0;
     float a;
     if (y >= 0.0f) a = x >= 0.0f ? y / (x + y) : 1.0f + ax / (ax + y);
     else a = x < 0.0f ? 2.0f + ay / (ax + ay) : 3.0f + x / (x + ay);
-    return column_of_angle_[std::min(static_cast<size_t>(a * kAngleBins), column_of_angle_.size() - 1)];
+    return std::min(static_cast<size_t>(a * kAngleBins), bins - 1);
   }
   // Raises *range_limit_m (sized columns()) over the columns of a box's
   // footprint and extra_columns on both sides to its farthest corner plus margin_m.
   void Want(const OrientedBox& box, int extra_columns, float margin_m, std::vector<float>* range_limit_m) const;
   int Row(const Eigen::Vector3f& p, int raw_index) const;
-  // The cell (column * rows + row) of a raw point that Build binned, or -1.
-  int CellOf(int raw_index) const { return point_cell_[raw_index]; }
-  int ColumnOfCell(int cell) const { return cell / rows_; }
-  int RowOfCell(int cell) const { return cell % rows_; }
+  // The cell of an object return that Build binned (column -1: not binned;
+  // valid for the returns Build saw as objects or the vehicle's own).
+  struct PointCell {
+    int16_t column = -1, row = -1;
+  };
+  PointCell CellOf(int raw_index) const { return point_cell_[static_cast<size_t>(raw_index)]; }
   // The farthest / nearest ground return of a cell (indices into scan.raw), -1 when none.
-  int FarGround(int column, int row) const { return ground_far_[Index(column, row)]; }
-  int NearGround(int column, int row) const { return ground_near_[Index(column, row)]; }
+  int FarGround(int column, int row) const { return ground_[Index(column, row)].far; }
+  int NearGround(int column, int row) const { return ground_[Index(column, row)].near; }
   // Index (into scan.raw) of the nearest return of a cell, -1 when empty.
-  int Nearest(int column, int row) const { return cell_[Index(column, row)]; }
-  int Wrap(int column) const { return ((column % columns_) + columns_) % columns_; }
+  int Nearest(int column, int row) const { return object_[Index(column, row)].nearest; }
+  int Wrap(int column) const {
+    if (static_cast<unsigned>(column) < static_cast<unsigned>(columns_)) return column;
+    return ((column % columns_) + columns_) % columns_;
+  }
   // Unit direction of the middle of a cell (its column's azimuth, its beam's elevation).
   Eigen::Vector3d CellDirection(int column, int row) const;
 
  private:
+  // The beam of an elevation z / r (r: horizontal range), from the table.
+  int RowOfElevation(float z, float r) const;
   size_t Index(int column, int row) const { return static_cast<size_t>(Wrap(column)) * rows_ + row; }
   const SensorScan* scan_ = nullptr;
   const SensorModel* model_ = nullptr;
@@ -167,10 +180,21 @@ class RangeImage {
   float tan_scale_ = 0.0f;            // bins per unit of tan(elevation)
   double column_rad_ = 0.0;
   int columns_ = 0, rows_ = 0;
-  std::vector<int> cell_;
-  std::vector<float> cell_range_;
-  std::vector<int> point_cell_;  // per raw point
-  std::vector<int> ground_far_, ground_near_;
+  // Per cell (column-major), what Build keeps: each kind in one record, so
+  // that a return updates one cache line.
+  struct ObjectCell {
+    float r2 = std::numeric_limits<float>::infinity();  // squared horizontal range of the nearest
+    int nearest = -1;
+  };
+  struct GroundCell {
+    float far_r2 = -1.0f, near_r2 = std::numeric_limits<float>::infinity();  // squared horizontal ranges
+    int far = -1, near = -1;
+  };
+  std::vector<ObjectCell> object_;
+  std::vector<PointCell> point_cell_;  // per raw point
+  std::vector<GroundCell> ground_;
+  std::vector<float> limit2_, ground_limit2_;  // per column, squared: objects' and ground's range limits
+
 };
 
 // The view of one cluster. raw_indices: its points in scan.raw; box: its

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -70,6 +71,89 @@ TEST(Visibility, RangeImageBinsAsTheBeams) {
   EXPECT_EQ(image.Column(Eigen::Vector3f(1, -0.001f, 0)), 719);
   const Eigen::Vector3d d = image.CellDirection(180, 31);
   EXPECT_NEAR(std::atan2(d.z(), d.head<2>().norm()), m.highest_rad(), 1e-9);
+}
+
+// Build against its definition, cell by cell, on a random cloud: the nearest
+// object or ego return within the column's limit, the farthest and nearest
+// ground return within the limit plus kGroundReach_m (ties: the lowest
+// index), the cell of every object return, and the vehicle's own returns
+// marked. With rows from the elevation and from a ring field.
+TEST(Visibility, RangeImageKeepsTheNearestReturnOfEachCell) {
+  const SensorModel& m = DefaultSensorModel();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  Points raw, frame;
+  std::vector<uint8_t> kind;
+  std::vector<uint16_t> ring;
+  for (int i = 0; i < 20000; ++i) {
+    const float range = i % 10 == 0 ? 0.3f + 1.5f * std::abs(u(rng)) : 40.0f * std::abs(u(rng));
+    const float az = 3.14159265f * u(rng), z = 0.4f * range * u(rng);
+    Eigen::Vector3f p(range * std::cos(az), range * std::sin(az), z);
+    if (i % 97 == 0 && i >= 30) p = raw[static_cast<size_t>(i) - 30];  // exact ties, of the same kind
+    raw.push_back(p);
+    frame.push_back(p);
+    kind.push_back(i % 10 == 0 ? SensorScan::kOther : i % 3 == 0 ? SensorScan::kGround : SensorScan::kObject);
+    ring.push_back(static_cast<uint16_t>(i % 33));  // 32: out of the table, the elevation decides
+  }
+  CropOptions crop;
+  crop.blind_radius_m = 1.2f;
+  crop.ego_box = AxisBox{Eigen::Vector3f(-0.9f, -1.5f, -2.0f), Eigen::Vector3f(0.9f, 1.5f, 0.1f)};
+  for (const bool with_ring : {false, true}) {
+    RangeImage image(m, 0.5);
+    std::vector<float> limit(static_cast<size_t>(image.columns()), 0.0f);
+    for (int c = 0; c < image.columns(); ++c) {
+      if (c % 5 != 0) limit[static_cast<size_t>(c)] = 3.0f + static_cast<float>(c % 37);
+    }
+    SensorScan scan;
+    scan.raw = &raw;
+    scan.cropped_frame = &frame;
+    scan.crop = &crop;
+    scan.ring = with_ring ? &ring : nullptr;
+    scan.kind = kind;
+    image.Build(&scan, limit);
+    const int cells = image.columns() * image.rows();
+    std::vector<int> nearest(cells, -1), far(cells, -1), near(cells, -1);
+    std::vector<float> nearest_r2(cells, 1e30f), far_r2(cells, -1.0f), near_r2(cells, 1e30f);
+    int ego = 0;
+    for (size_t i = 0; i < raw.size(); ++i) {
+      const Eigen::Vector3f& p = raw[i];
+      const float r2 = p.x() * p.x() + p.y() * p.y();
+      const int c = image.Column(p), k = c * image.rows() + image.Row(p, static_cast<int>(i));
+      const float l = limit[static_cast<size_t>(c)];
+      uint8_t expected = kind[i];
+      if (kind[i] == SensorScan::kOther && InEgoCrop(p, crop)) expected = SensorScan::kEgo;
+      ASSERT_EQ(scan.kind[i], expected) << i;
+      ego += expected == SensorScan::kEgo;
+      if (expected == SensorScan::kGround) {
+        if (l <= 0.0f || r2 > (l + RangeImage::kGroundReach_m) * (l + RangeImage::kGroundReach_m)) continue;
+        if (r2 > far_r2[k]) far_r2[k] = r2, far[k] = static_cast<int>(i);
+        if (r2 < near_r2[k]) near_r2[k] = r2, near[k] = static_cast<int>(i);
+        continue;
+      }
+      if (expected == SensorScan::kOther) continue;
+      const RangeImage::PointCell cell = image.CellOf(static_cast<int>(i));
+      if (r2 > l * l) {
+        EXPECT_EQ(cell.column, -1) << i;
+        continue;
+      }
+      EXPECT_EQ(cell.column, c) << i;
+      EXPECT_EQ(cell.row, k % image.rows()) << i;
+      if (r2 < nearest_r2[k]) nearest_r2[k] = r2, nearest[k] = static_cast<int>(i);
+    }
+    EXPECT_GT(ego, 500);
+    int filled = 0;
+    for (int c = 0; c < image.columns(); ++c) {
+      if (limit[static_cast<size_t>(c)] <= 0.0f) continue;  // never read
+      for (int r = 0; r < image.rows(); ++r) {
+        const int k = c * image.rows() + r;
+        ASSERT_EQ(image.Nearest(c, r), nearest[k]) << c << " " << r;
+        ASSERT_EQ(image.FarGround(c, r), far[k]) << c << " " << r;
+        ASSERT_EQ(image.NearGround(c, r), near[k]) << c << " " << r;
+        filled += nearest[k] >= 0;
+      }
+    }
+    EXPECT_GT(filled, 2000);
+  }
 }
 
 // The paper's setup (section V-A): a LiDAR 0.9 m above the road, the bus's
