@@ -195,15 +195,15 @@ GroundModel RemoveGround(const Points& in, const GroundOptions& o, float range_m
       out[cx] = m;
     }
   }
-  for (int cy = 0; cy < g.cells; ++cy) {
-    for (int cx = 0; cx < g.cells; ++cx) {
+  for (int cy = 0; cy < cells; ++cy) {
+    for (int cx = 0; cx < cells; ++cx) {
       const size_t c = static_cast<size_t>(cy) * cells + cx;
       float m = along_x[c];
       if (cy > 0) m = std::min(m, along_x[c - cells]);
       if (cy + 1 < cells) m = std::min(m, along_x[c + cells]);
       const float px = (cx + 0.5f) * o.cell_m - range_m, py = (cy + 0.5f) * o.cell_m - range_m;
       const float cap = g.z0_m + o.rise_m + o.slope * std::sqrt(px * px + py * py);
-      g.local_ground_m[static_cast<size_t>(cy) * g.cells + cx] = m == kNone ? g.z0_m : std::min(m, cap);
+      g.local_ground_m[c] = m == kNone ? g.z0_m : std::min(m, cap);
     }
   }
   objects->reserve(in.size());

@@ -231,8 +231,9 @@ void RangeImage::Build(SensorScan* scan_ptr, const std::vector<float>& range_lim
       // Selections, not branches: whether a return is the cell's farthest
       // or nearest so far is as good as random, and a mispredicted branch
       // per return costs more than the stores.
+      // (An empty cell's far_r2 is -1 and its near_r2 infinite.)
       GroundCell& g = ground[k];
-      const bool farther = g.far < 0 || r2 > g.far_r2, nearer = g.near < 0 || r2 < g.near_r2;
+      const bool farther = r2 > g.far_r2, nearer = r2 < g.near_r2;
       g.far = farther ? static_cast<int>(i) : g.far;
       g.far_r2 = farther ? r2 : g.far_r2;
       g.near = nearer ? static_cast<int>(i) : g.near;

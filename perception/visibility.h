@@ -194,7 +194,6 @@ class RangeImage {
   std::vector<PointCell> point_cell_;  // per raw point
   std::vector<GroundCell> ground_;
   std::vector<float> limit2_, ground_limit2_;  // per column, squared: objects' and ground's range limits
-
 };
 
 // The view of one cluster. raw_indices: its points in scan.raw; box: its
